@@ -12,7 +12,7 @@ import statistics
 import tempfile
 import time
 
-from physics import atlas
+from physics.coaching import atlas
 from physics.player import load_player
 from physics.scenario import load
 from physics.solvers import solve

@@ -16,15 +16,15 @@ import time
 
 import numpy as np
 
-from physics.flight import fly_population
-from physics.player import load_player, shipped_players
-from physics.robustness import (
+from physics.chance import (
     evaluate,
     genes_from_terms,
     perturbed_terms,
     standard_normals,
     terms_array,
 )
+from physics.flight import fly_population
+from physics.player import load_player, shipped_players
 from physics.scenario import load
 from physics.solvers import solve
 

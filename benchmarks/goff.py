@@ -21,8 +21,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from physics import aero  # noqa: E402
-from physics import validation as V  # noqa: E402
 from physics.ball import BallType, load_ball, shipped_balls  # noqa: E402
+from physics.coaching import validation as V  # noqa: E402
 
 FIGURES = Path(__file__).resolve().parent.parent / "docs" / "figures"
 PAPERS = ("goff-carre-2009", "goff-2017", "hong-goff-asai-2018")  # the three of the issue

@@ -21,8 +21,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from physics import keeper as K  # noqa: E402
+from physics.chance import evaluate  # noqa: E402
 from physics.player import load_player  # noqa: E402
-from physics.robustness import evaluate  # noqa: E402
 from physics.scenario import load  # noqa: E402
 from physics.setpiece import free_kick_from  # noqa: E402
 from physics.solvers import solve  # noqa: E402

@@ -1,7 +1,7 @@
 """What P(goal) over 2,000 copies costs, piece by piece, in one run: the flights
 alone (the kernel, stopped at the first contact), the flights carried on after
-the grass (physics/bounce.py), and those judged by the tracking keeper
-(physics/tracking.py) as physics.robustness.evaluate does; then freekick
+the grass (physics/core/bounce.py), and those judged by the tracking keeper
+(physics/core/tracking.py) as physics.chance.evaluate does; then freekick
 predict on 400 shots and freekick calibrate on 200 (issue 18's budgets: P(goal)
 <= 0.05 s, predict <= 2 min, calibrate <= 5 min).
 
@@ -21,10 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from physics import keeper as K
-from physics.flight import fly_on, fly_population
-from physics.player import load_player
-from physics.realism.data import SHOTS_CSV
-from physics.robustness import (
+from physics.chance import (
     evaluate,
     genes_from_terms,
     line_params,
@@ -32,6 +29,9 @@ from physics.robustness import (
     standard_normals,
     terms_array,
 )
+from physics.flight import fly_on, fly_population
+from physics.player import load_player
+from physics.realism.data import SHOTS_CSV
 from physics.scenario import load
 from physics.solvers import solve
 

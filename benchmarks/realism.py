@@ -63,7 +63,7 @@ AXES = F.Axes(scale=(0.8, 1.0, 1.25, 1.5, 1.8), wall_reach_m=(0.0, 0.15, 0.3),
 
 
 def wilson(k: int, n: int) -> tuple[float, float]:
-    from physics.robustness import wilson_interval
+    from physics.chance import wilson_interval
 
     return wilson_interval(k, n) if n else (math.nan, math.nan)
 

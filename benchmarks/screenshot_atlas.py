@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 import viser  # noqa: E402
 from screenshot_keeper import ARGS, CHROMIUM, free_port, set_camera, wait_for  # noqa: E402
 
-from app.main import build_app  # noqa: E402
+from app.gui.main import build_app  # noqa: E402
 
 
 def main() -> None:

@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 
-from physics import layout
+from physics.core import layout
 from physics.flight import fly_population
 from physics.scenario import load
 from physics.solvers import solve

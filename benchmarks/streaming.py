@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from viser_clients import connect_clients  # noqa: E402
 
-from app.main import build_app  # noqa: E402
+from app.gui.main import build_app  # noqa: E402
 from physics.solvers import solve  # noqa: E402
 
 

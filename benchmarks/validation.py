@@ -19,10 +19,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from physics import kernels  # noqa: E402
-from physics import layout as L  # noqa: E402
-from physics import validation as V  # noqa: E402
 from physics.ball import default_ball, load_ball  # noqa: E402
+from physics.coaching import validation as V  # noqa: E402
+from physics.core import kernels  # noqa: E402
+from physics.core import layout as L  # noqa: E402
 from physics.flight import simulate  # noqa: E402
 from physics.kick import Kick, LaunchTerms, from_launch_terms  # noqa: E402
 from physics.scenario import load  # noqa: E402

@@ -1,6 +1,6 @@
 """The aerodynamic models, in plain Python: their sources, their constants, and
 their coefficients as functions (for plots, tests and the docs). The numba
-kernels in `physics.kernels` compute the same formulas inside the step loop.
+kernels in `physics.core.kernels` compute the same formulas inside the step loop.
 
 Two models:
 
@@ -42,9 +42,10 @@ import math
 
 import numpy as np
 
-from physics import atmosphere, kernels
-from physics import layout as L
+from physics import atmosphere
 from physics.ball import BallType, default_ball
+from physics.core import kernels
+from physics.core import layout as L
 
 MODELS = tuple(L.AEROS)
 

@@ -1,5 +1,5 @@
 """Flying kicks: one kick with its trajectory (for display), or a population
-(for the solvers). Both go through `physics.kernels.fly`."""
+(for the solvers). Both go through `physics.core.kernels.fly`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from physics import bounce, kernels, layout
+from physics.core import bounce, kernels, layout
 from physics.kick import Kick
 from physics.scenario import Scenario
 
@@ -29,7 +29,7 @@ class Flight:
     positions_m: np.ndarray  # (n, 3)
     velocities_mps: np.ndarray  # (n, 3)
     spins_rad_s: np.ndarray  # (n, 3)
-    # Where it first met the grass, if it went on (physics/bounce.py): mask, t_s,
+    # Where it first met the grass, if it went on (physics/core/bounce.py): mask, t_s,
     # r_m, v_in, v_out as one-row arrays, for the keeper's view of the path.
     bounce: dict | None = None
 
@@ -43,9 +43,9 @@ def simulate(scenario: Scenario, kick: Kick, integrator: str | None = None,
     """Fly one kick with its full trajectory; against the scenario's keeper, a goal
     he stops becomes "saved" (and costs as a miss in eq. 4.1).
 
-    after_grass: go on after the first ground contact (physics/bounce.py); None:
+    after_grass: go on after the first ground contact (physics/core/bounce.py); None:
     where the scenario's model does (the measured one). False gives the flight to
-    its first contact, the landing a range is measured to (physics/validation.py).
+    its first contact, the landing a range is measured to (physics/coaching/validation.py).
     """
     if integrator is not None and integrator != scenario.integrator:
         scenario = scenario.replace(integrator=integrator)
@@ -68,7 +68,7 @@ def simulate(scenario: Scenario, kick: Kick, integrator: str | None = None,
 
 def _after_grass(p: np.ndarray, scenario: Scenario, flight: Flight) -> Flight:
     """The flight carried on from its first ground contact to the line, the wall
-    or a stop (physics/bounce.py); the trail gets the rows after the contact."""
+    or a stop (physics/core/bounce.py); the trail gets the rows after the contact."""
     genes = np.asarray(flight.kick.genes(), dtype=np.float64)
     v_in = flight.velocities_mps[-1].copy()
     code, end_m, t_s, v_end, v_out, rows = bounce.continue_trace(
@@ -121,17 +121,17 @@ def simulate_params(p: np.ndarray, kick: Kick) -> Flight:
 @dataclass(frozen=True)
 class BatchResult:
     costs: np.ndarray  # (n,)
-    outcomes: np.ndarray  # (n,) int codes of physics.layout.OUTCOMES
+    outcomes: np.ndarray  # (n,) int codes of physics.core.layout.OUTCOMES
     ends_m: np.ndarray  # (n, 3)
     times_s: np.ndarray  # (n,)
     force_evaluations: int
     end_velocities_mps: np.ndarray | None = None  # (n, 3) where each flight stopped
     scores: np.ndarray | None = None  # (n,) an objective's smoothed P(goal), where it has one
-    bounce: dict | None = None  # the first ground contact of rows carried on (physics/bounce.py)
+    bounce: dict | None = None  # first ground contacts (physics/core/bounce.py)
 
 
 def fly_on(scenario: Scenario, p: np.ndarray, genes: np.ndarray) -> BatchResult:
-    """fly_population, then rows that met the grass carried on (physics/bounce.py)
+    """fly_population, then rows that met the grass carried on (physics/core/bounce.py)
     where the scenario's model does so."""
     batch = fly_population(p, genes)
     if not bounce.applies(scenario):

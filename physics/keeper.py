@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from physics import tracking as T
+from physics.core import tracking as T
 from physics.files import ASSETS_DIR, read_named_json, shipped
 
 KEEPERS_DIR = ASSETS_DIR / "keepers"
@@ -64,7 +64,7 @@ PROFILE_FIELDS = {
     "max_reach_height_m": (1.5, 3.5),
     "reads_curve": (0.0, 1.0),
 }
-# The tracking terms (physics/tracking.py); a profile without them gets the
+# The tracking terms (physics/core/tracking.py); a profile without them gets the
 # league keeper's fitted values (docs/realism.md).
 TRACKING_FIELDS = {
     "gain_per_s": (0.5, 60.0),
@@ -342,7 +342,7 @@ class Judgement:
 
 
 def keeper_vector(st: Setup, scenario) -> np.ndarray:
-    """The plain array physics/tracking.py reads for this keeper in this scenario."""
+    """The plain array physics/core/tracking.py reads for this keeper in this scenario."""
     pr = st.profile
     k = np.zeros(T.K_COLS)
     k[T.K_Y], k[T.K_Z] = st.start_xyz_m[1], st.start_xyz_m[2]
@@ -364,7 +364,7 @@ def keeper_vector(st: Setup, scenario) -> np.ndarray:
 
 def paths(genes: np.ndarray, ends_m: np.ndarray, times_s: np.ndarray,
           velocities_mps: np.ndarray, bounce: dict | None = None) -> np.ndarray:
-    """Path rows (physics/tracking.py) of flights that ended at ends_m; rows that
+    """Path rows (physics/core/tracking.py) of flights that ended at ends_m; rows that
     bounced (bounce["mask"]) run strike, first contact, end."""
     genes = np.asarray(genes, dtype=np.float64)
     if bounce is None:
@@ -379,13 +379,13 @@ def paths(genes: np.ndarray, ends_m: np.ndarray, times_s: np.ndarray,
 def judge(st: Setup, scenario, genes: np.ndarray, scoring: np.ndarray, ends_m: np.ndarray,
           times_s: np.ndarray, velocities_mps: np.ndarray,
           bounce: dict | None = None) -> Judgement:
-    """Whether the keeper, tracking each ball (physics/tracking.py), stops the
+    """Whether the keeper, tracking each ball (physics/core/tracking.py), stops the
     flights that reached the goal line at ends_m (at times_s, with
     velocities_mps); only rows with `scoring` can be saved."""
     rows = paths(genes, ends_m, times_s, velocities_mps, bounce)
     results = np.empty((len(rows), 4))
     # In parallel, from the thread that flies the batch (the worker or a command):
-    # the same discipline as physics.kernels.fly_batch, never two threads at once.
+    # the same discipline as physics.core.kernels.fly_batch, never two threads at once.
     T.track_many(keeper_vector(st, scenario)[None, :], np.zeros(len(rows), dtype=np.int64),
                  rows, results)
     margin = results[:, 0]

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from physics import launch, schema
+from physics.core.layout import N_GENES
 from physics.launch import target_bearing_rad  # noqa: F401  (re-exported)
-from physics.layout import N_GENES
 
 # Thin-shell moment of inertia, I = 2/3 m R^2: a football is a pressurised shell.
 SHELL_INERTIA_FACTOR = 2.0 / 3.0

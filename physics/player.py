@@ -9,7 +9,7 @@ A profile is a JSON file under assets/players/ (format in docs/players.md):
 
 The limits become the solver's speed and spin search ranges; the scatter is one
 standard deviation per launch-monitor term, for the Monte Carlo of
-physics/robustness.py.
+physics/chance.py.
 """
 
 from __future__ import annotations
@@ -88,7 +88,7 @@ class PlayerProfile:
 
 
 # Ranges of a profile's numbers (docs/players.md): the limits of a human kick
-# (physics.session.check_terms) and spreads no wider than what a session of such
+# (physics.coaching.session.check_terms) and spreads no wider than what a session of such
 # kicks can measure, so a calibrated profile always reads back.
 MAX_SPEED_MPS = 60.0
 MAX_SPIN_RPM = 3000.0

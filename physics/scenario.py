@@ -10,10 +10,10 @@ from typing import Any
 
 import numpy as np
 
-from physics import layout as L
 from physics import schema
 from physics.atmosphere import Conditions
 from physics.ball import BallError, BallType, ball_type_from, default_ball, shipped_ball
+from physics.core import layout as L
 from physics.files import ASSETS_DIR
 from physics.keeper import Keeper, KeeperError, keeper_from_dict
 
@@ -37,7 +37,7 @@ def ballistic_jump_s(jump_m: float, gravity_mps2: float = 9.81) -> float:
 class Wall:
     """The wall: a row of `players` standing shoulder to shoulder, drawn as players
     and flown as the box they fill. A jumping wall leaves the ground at the strike,
-    its top rising by jump_m and back over jump_s (physics.kernels.wall_top)."""
+    its top rising by jump_m and back over jump_s (physics.core.kernels.wall_top)."""
 
     center_xy: tuple[float, float]
     width_m: float
@@ -120,7 +120,7 @@ class Scenario:
     ball_type: BallType = field(default_factory=default_ball)
 
     def params(self) -> np.ndarray:
-        """The flat float64 vector of `physics.layout` for the kernels."""
+        """The flat float64 vector of `physics.core.layout` for the kernels."""
         p = np.zeros(L.N_PARAMS)
         p[L.BALL_X : L.BALL_Z + 1] = self.ball_position_m
         p[L.RADIUS] = self.ball_radius_m
@@ -634,7 +634,7 @@ def validate(s: Scenario) -> None:
             raise ScenarioError(f"field 'wall.jump_s' must lie in [0.1, 2] s, got {w.jump_s}")
         if math.hypot(bx - w.center_xy[0], by - w.center_xy[1]) < 1e-9 and w.yaw_deg is None:
             raise ScenarioError("field 'wall.center' is on the ball")
-        from physics.kernels import goal_box_distance, wall_distance
+        from physics.core.kernels import goal_box_distance, wall_distance
 
         p = s.params()
         if wall_distance(p, bx, by, bz) <= s.ball_radius_m:

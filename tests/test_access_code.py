@@ -20,10 +20,10 @@ import viser
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
-from app.access import AccessCode, check_code, new_code, qr_svg
 from app.cli import main
-from app.errors import UsageError
-from app.origin import viser_server
+from app.cli.common import UsageError
+from app.web.access import AccessCode, check_code, new_code, qr_svg
+from app.web.origin import viser_server
 
 ROOT = Path(__file__).resolve().parent.parent
 PROTO = f"viser-v{viser.__version__}"
@@ -222,7 +222,7 @@ def test_many_addresses_meet_a_global_ceiling_on_wrong_codes(coded):
 
 
 def test_the_code_comes_from_a_file_or_the_environment(tmp_path, monkeypatch):
-    from app.access import ENV_VAR, code_from
+    from app.web.access import ENV_VAR, code_from
 
     f = tmp_path / "code"
     f.write_text("from-a-file-123\n")
@@ -265,7 +265,7 @@ def _serve_with(tmp_path, args, env_extra) -> tuple[subprocess.Popen, int]:
 @pytest.mark.parametrize("how", ["file", "env"])
 def test_serve_takes_the_code_from_a_file_or_the_environment_not_the_command_line(
         tmp_path, how):
-    from app.access import ENV_VAR
+    from app.web.access import ENV_VAR
 
     code = "kept-out-of-ps-" + how
     f = tmp_path / "code.txt"

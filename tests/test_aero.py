@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from physics import aero, kernels
+from physics import aero
+from physics.core import kernels
 from physics.flight import fly_population, simulate
 from physics.kick import LaunchTerms, from_launch_terms
 from physics.scenario import load

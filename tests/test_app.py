@@ -11,8 +11,8 @@ import pytest
 import viser
 from viser_clients import connect_clients, wait_for
 
-from app.main import build_app
-from app.server import PortTakenError, check_port
+from app.cli.serve import PortTakenError, check_port
+from app.gui.main import build_app
 
 
 @pytest.fixture(scope="module")

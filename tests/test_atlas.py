@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from physics import atlas
+from physics.coaching import atlas
 from physics.player import load_player
 from physics.scenario import load
 

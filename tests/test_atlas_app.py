@@ -8,9 +8,9 @@ import pytest
 import viser
 from viser_clients import wait_for as shared_wait_for
 
-from app.atlas_panel import spot_at
-from app.main import build_app
-from physics import atlas
+from app.gui.main import build_app
+from app.gui.panels.atlas import spot_at
+from physics.coaching import atlas
 from physics.player import load_player
 
 

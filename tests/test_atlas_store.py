@@ -14,7 +14,7 @@ import pytest
 from disks import FullDisk, mount_tmpfs, remount_read_only, unmount
 
 from app.cli import main
-from physics import atlas
+from physics.coaching import atlas
 from physics.player import load_player
 from physics.scenario import load
 

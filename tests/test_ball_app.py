@@ -8,11 +8,11 @@ import pytest
 import viser
 from viser_clients import wait_for
 
-from app.main import build_app
+from app.gui.main import build_app
 from physics.ball import default_ball, load_ball, shipped_balls
-from physics.ball_fit import predict
+from physics.coaching.ball_fit import predict
+from physics.coaching.session import MeasuredKick, Observed
 from physics.kick import LaunchTerms
-from physics.session import MeasuredKick, Observed
 
 
 @pytest.fixture(scope="module")

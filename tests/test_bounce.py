@@ -1,4 +1,4 @@
-"""The ball after the grass (physics/bounce.py): the bounce's laws, the roll, and
+"""The ball after the grass (physics/core/bounce.py): the bounce's laws, the roll, and
 the shots it changes."""
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from physics import bounce as Bn
-from physics import layout as L
+from physics.chance import line_params
+from physics.core import bounce as Bn
+from physics.core import layout as L
 from physics.flight import fly_on, fly_population, simulate
 from physics.kick import Kick
-from physics.robustness import line_params
 from physics.scenario import load
 
 

@@ -59,7 +59,7 @@ HANDLE_JS = """() => { const e = [...document.querySelectorAll('div')].find(d =>
 
 @pytest.fixture(scope="module")
 def live():
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     t0 = time.perf_counter()

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import viser
 
-from app.framing import key_points
+from app.gui.framing import key_points
 
 pytestmark = pytest.mark.browser
 
@@ -47,7 +47,7 @@ EDGE_PX = 8  # a point this close to the canvas's edge counts as cut off
 
 @pytest.fixture(scope="module")
 def live():
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = build_app(server, "default")

@@ -25,7 +25,7 @@ def field(page, label: str):
 
 
 def test_a_clip_from_the_tablet_becomes_a_measured_kick(tmp_path):
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = build_app(server, "default")

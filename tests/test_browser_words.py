@@ -43,7 +43,7 @@ LABEL_JS = """() => { const n = window.__viserSceneTree.getState()['/card'];
 
 @pytest.fixture(scope="module")
 def live():
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = build_app(server, "default")

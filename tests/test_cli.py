@@ -138,9 +138,9 @@ def test_serve_binds_localhost_refuses_a_taken_port_and_stops_on_ctrl_c():
 
 
 def test_robustness_json_matches_the_api():
+    from physics.chance import evaluate
     from physics.kick import Kick
     from physics.player import load_player
-    from physics.robustness import evaluate
     from physics.scenario import load
 
     kick = "26,-1,-0.12,0.3,55,0.2,-0.3,0.93"

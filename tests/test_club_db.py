@@ -17,10 +17,10 @@ import pytest
 from app.cli import main
 from physics.club import db as club_db
 from physics.club.db import ClubError, SquadDB
+from physics.coaching.session import MeasuredKick, read_csv
 from physics.kick import LaunchTerms
 from physics.player import load_player
 from physics.scenario import load
-from physics.session import MeasuredKick, read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE_CSV = ROOT / "assets" / "sessions" / "example.csv"

@@ -25,8 +25,8 @@ from disks import KICKS, PLAYERS, SESSIONS, FullDisk, mount_tmpfs, remount_read_
 from app.cli import main
 from physics.club import db as club_db
 from physics.club.db import ClubError, SquadDB
+from physics.coaching.session import MeasuredKick, read_csv
 from physics.kick import LaunchTerms
-from physics.session import MeasuredKick, read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE_CSV = ROOT / "assets" / "sessions" / "example.csv"
@@ -191,7 +191,7 @@ def test_a_read_only_disk_can_be_read_wal_and_all(tmpfs, capsys):
 def test_the_squad_panel_shows_a_read_only_database_and_says_a_kick_is_not_saved(tmp_path):
     import viser
 
-    from app.main import build_app
+    from app.gui.main import build_app
 
     path = tmp_path / "backup.db"
     _squad_with_sessions(path)
@@ -226,7 +226,7 @@ def test_the_app_keeps_unsaved_kicks_and_saves_them_when_there_is_room(disk):
     what was saved; with room again the next kick saves every waiting one."""
     import viser
 
-    from app.main import build_app
+    from app.gui.main import build_app
 
     path = disk.folder / "live.db"
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
@@ -260,7 +260,7 @@ def test_the_app_keeps_unsaved_kicks_and_saves_them_when_there_is_room(disk):
 def test_a_locked_database_keeps_the_kick_and_save_again_lands_it(tmp_path, monkeypatch):
     import viser
 
-    from app.main import build_app
+    from app.gui.main import build_app
 
     monkeypatch.setattr(club_db, "BUSY_TIMEOUT_S", 0.3)
     path = tmp_path / "squad.db"
@@ -380,7 +380,7 @@ def test_a_missing_file_is_read_as_an_empty_squad_and_not_made(tmp_path, capsys)
 WRITER = """
 import sys
 from physics.club.db import SquadDB
-from physics.session import read_csv
+from physics.coaching.session import read_csv
 kicks = read_csv(open(sys.argv[2]).read()).kicks
 db = SquadDB(sys.argv[1])
 print("ready", flush=True)

@@ -1,4 +1,4 @@
-"""The live demo (app/demo.py): the famous free kicks rebuilt within their published
+"""The live demo (app/gui/demo.py): the famous free kicks rebuilt within their published
 figures, and the demo cycling in the app (famous kick, live solve), stopped again."""
 
 import time
@@ -6,9 +6,9 @@ import time
 import pytest
 import viser
 
-from app import result_card as rc
-from app.demo import FAMOUS, KNUCKLE_MAX_RPM, famous_note, programme, reconstruct
-from app.main import build_app
+from app.gui import card as rc
+from app.gui.demo import FAMOUS, KNUCKLE_MAX_RPM, famous_note, programme, reconstruct
+from app.gui.main import build_app
 from physics.kick import to_launch_terms
 from physics.scenario import load
 

@@ -14,11 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from physics import atlas, formats, pitch
-from physics.export import SESSION_COLUMNS, session_csv
+from physics import pitch
+from physics.coaching import atlas, formats
+from physics.coaching.export import SESSION_COLUMNS, session_csv
+from physics.coaching.session import fly_session, read_csv
 from physics.kick import Kick
 from physics.scenario import load
-from physics.session import fly_session, read_csv
 from physics.solvers import solve
 
 ROOT = Path(__file__).resolve().parent.parent

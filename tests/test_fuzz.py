@@ -26,15 +26,15 @@ from hypothesis.configuration import set_hypothesis_home_dir
 from viser import _messages
 
 from app.cli import main
-from app.errors import UsageError
-from app.limits import RateLimit
+from app.cli.common import UsageError
+from app.web.rate import RateLimit
 from physics import schema
+from physics.coaching.session import SessionError, fly_session, read_csv
 from physics.flight import simulate
 from physics.kick import Kick, KickError
 from physics.player import PlayerError
 from physics.player import from_dict as player_from_dict
 from physics.scenario import ScenarioError, from_dict, load
-from physics.session import SessionError, fly_session, read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 LOCAL = os.environ.get("FREEKICK_FUZZ_EXAMPLES")
@@ -326,7 +326,7 @@ def test_command_lines_exit_0_or_2_with_one_line(capsys, argv):
 
 @pytest.fixture(scope="module")
 def app():
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     a = build_app(server, "default", start=False)  # callbacks only: no solves in the sweep

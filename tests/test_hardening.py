@@ -23,13 +23,13 @@ from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
 from app.cli import main
-from app.limits import RateLimit
-from app.origin import OriginPolicy, viser_server
+from app.web.origin import OriginPolicy, viser_server
+from app.web.rate import RateLimit
 from physics import schema
+from physics.coaching.session import MAX_ROWS, SessionError, read_csv, summary
 from physics.player import PlayerError
 from physics.player import from_dict as player_from_dict
 from physics.scenario import ScenarioError, from_dict, load
-from physics.session import MAX_ROWS, SessionError, read_csv, summary
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_JSON = json.loads((ROOT / "assets" / "scenarios" / "default.json").read_text())
@@ -296,7 +296,7 @@ def test_a_bad_host_is_a_bad_host(capsys, host, words):
 
 
 def test_ipv6_loopback_is_not_called_a_taken_port():
-    from app.server import check_port
+    from app.cli.serve import check_port
 
     check_port("::1", 0)  # no error: this machine has ::1 (the test's own premise)
 
@@ -348,8 +348,8 @@ def test_the_scenario_api_checks_what_the_file_checks():
 
 
 def test_a_calibrated_profile_always_reads_back():
+    from physics.coaching.session import calibrate
     from physics.player import load_player
-    from physics.session import calibrate
 
     text = HEADER + "\na,59,80,89,0,0\nb,1,-80,-89,3000,180\nc,30,0,0,1500,-90\n"
     session = read_csv(text)
@@ -426,7 +426,7 @@ def test_a_server_on_every_interface_takes_its_own_addresses_only():
 
 @pytest.fixture(scope="module")
 def app():
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     a = build_app(server, "default")
@@ -504,7 +504,7 @@ def test_crafted_gui_values_are_refused_on_the_server(app, client, capfd):
     assert app.state.scenario.ball_position_m == ball
     assert all(cid == client.id for cid, _ in app.guard.refused[-11:])
     # A good value still goes through.
-    client.set(c.generations, "321")  # typed as text (app/gui_guard.py TypedNumber)
+    client.set(c.generations, "321")  # typed as text (app/web/guard.py TypedNumber)
     wait_for(lambda: app.state.generations == 321, what="a good value")
     client.set(c.generations, "500")
     wait_for(lambda: app.state.generations == 500)
@@ -513,7 +513,7 @@ def test_crafted_gui_values_are_refused_on_the_server(app, client, capfd):
 
 
 def test_an_upload_over_the_limit_is_dropped_before_it_is_buffered(app, client):
-    from app.gui_guard import MAX_UPLOAD_BYTES
+    from app.web.guard import MAX_UPLOAD_BYTES
 
     up = app.coaching.c.upload
     n = len(app.guard.refused)
@@ -608,7 +608,7 @@ def test_the_upload_button_lets_go_of_the_file(app):
 
 def test_numbers_set_through_the_api_are_checked_too(app):
     """`disabled` and bounds are the browser's; the callbacks check with the server's."""
-    from app.controls import solver_settings_problem
+    from app.gui.panels.controls import solver_settings_problem
 
     assert solver_settings_problem("needle: hit the target", "paper", 10**9, 0, "scenario")
     assert solver_settings_problem("needle: hit the target", "paper", float("nan"), 0,
@@ -676,14 +676,14 @@ def test_the_solve_stops_when_the_last_screen_leaves(app):
 
 
 def test_url_hosts():
-    from app.server import url_host
+    from app.cli.serve import url_host
 
     assert url_host("127.0.0.1") == "localhost" and url_host("::1") == "[::1]"
     assert url_host("0.0.0.0") == "0.0.0.0" and url_host("fd00::2") == "[fd00::2]"
 
 
 def test_exported_csv_does_not_carry_formulas_from_an_upload():
-    from physics.export import session_csv
+    from physics.coaching.export import session_csv
 
     session = read_csv(HEADER + '\n"=HYPERLINK(""http://evil.example"")",25,15,0,500,90\n'
                                 "@SUM(A1),25,15,0,500,90\n")
@@ -695,14 +695,14 @@ def test_exported_csv_does_not_carry_formulas_from_an_upload():
 
 
 def fly_session_default(session):
-    from physics.session import fly_session
+    from physics.coaching.session import fly_session
 
     return fly_session(load("default"), session, None)
 
 
 def test_an_integer_beyond_any_float_is_refused_not_raised(app):
-    from app.controls import finite
-    from app.gui_guard import value_problem
+    from app.gui.panels.controls import finite
+    from app.web.guard import value_problem
 
     assert value_problem(app.controls.c.ball_x, 10**400) == "must be a finite number"
     assert not finite(10**400)
@@ -778,7 +778,7 @@ def test_pictures_and_downloads_are_rate_limited_per_screen(app):
 
 
 def test_open_websockets_are_capped():
-    from app import origin
+    from app.web import origin
 
     server, policy = viser_server("127.0.0.1", 0, verbose=False)
     sockets = []

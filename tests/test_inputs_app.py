@@ -13,10 +13,10 @@ from viser import _messages
 from viser_clients import wait_for
 from websockets.sync.client import connect
 
-from app import result_card as rc
-from app.main import build_app
-from app.view import DRAWN_POINTS, MAX_DRAWN_KICKS
-from physics.session import MAX_ROWS
+from app.gui import card as rc
+from app.gui.main import build_app
+from app.gui.view import DRAWN_POINTS, MAX_DRAWN_KICKS
+from physics.coaching.session import MAX_ROWS
 
 HEADER = "label,speed_mps,launch_deg,azimuth_deg,spin_rpm,axis_tilt_deg"
 

@@ -13,11 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from physics import keeper as K
-from physics import layout as L
+from physics.chance import evaluate, line_params
+from physics.core import layout as L
 from physics.flight import fly_population, simulate, simulate_params
 from physics.kick import Kick, LaunchTerms, from_launch_terms
 from physics.player import load_player
-from physics.robustness import evaluate, line_params
 from physics.scenario import ScenarioError, from_dict, load
 from physics.solvers import solve
 
@@ -113,7 +113,7 @@ def test_the_jump_catches_a_kick_that_clears_the_standing_wall_by_10_cm():
 
 
 def test_a_jumping_wall_lets_a_ball_under_it():
-    from physics.kernels import wall_top
+    from physics.core.kernels import wall_top
 
     p = DEFAULT.params()
     duration = DEFAULT.wall.jump_duration_s

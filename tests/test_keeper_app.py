@@ -10,9 +10,9 @@ import pytest
 import viser
 from viser_clients import wait_for as shared_wait_for
 
-from app.keeper_panel import AUTO_PLAYERS
-from app.main import build_app
-from app.scene import HEAD_R, MAX_WALL_PLAYERS
+from app.gui.main import build_app
+from app.gui.panels.keeper import AUTO_PLAYERS
+from app.gui.scene import HEAD_R, MAX_WALL_PLAYERS
 from physics import keeper as K
 
 

@@ -8,7 +8,7 @@ import pytest
 import reference as ref
 from scipy.integrate import solve_ivp
 
-from physics import kernels
+from physics.core import kernels
 from physics.flight import fly_population, simulate
 from physics.kick import Kick
 from physics.scenario import load

@@ -151,7 +151,7 @@ def test_freekick_measure_prints_the_kick_as_json(measured, capsys):
 
 
 def test_the_text_output_has_the_terms_the_uncertainty_and_the_track(measured):
-    from app.measure_cli import summary_lines
+    from app.cli.measure import summary_lines
 
     _, _, _, m, path = measured[(1, 1)]
     text = "\n".join(summary_lines(m, path.name))
@@ -263,8 +263,8 @@ def test_any_four_corners_give_a_camera_or_one_measure_error(corners, ball):
 @settings(max_examples=100, deadline=None)
 @given(st.text(max_size=60))
 def test_any_corner_text_parses_or_is_a_usage_error(text):
-    from app.errors import UsageError
-    from app.measure_cli import parse_corners
+    from app.cli.common import UsageError
+    from app.cli.measure import parse_corners
 
     try:
         corners = parse_corners(text)

@@ -7,13 +7,13 @@ import pytest
 import viser
 from viser import _messages
 
-from app.gui_guard import MAX_UPLOAD_BYTES
-from app.video_panel import MAX_VIDEO_BYTES
+from app.gui.panels.video import MAX_VIDEO_BYTES
+from app.web.guard import MAX_UPLOAD_BYTES
 
 
 @pytest.fixture(scope="module")
 def app():
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     built = build_app(server, "default", start=False)

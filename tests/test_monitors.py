@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
+from physics.coaching.session import SessionError, read_csv
 from physics.flight import simulate
 from physics.kick import from_launch_terms
 from physics.scenario import load
-from physics.session import SessionError, read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = load("default")

@@ -58,7 +58,7 @@ class RawClient:
 
 @pytest.fixture(scope="module")
 def app():
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     a = build_app(server, "default")
@@ -206,7 +206,7 @@ def test_the_player_view_on_a_tablet(app, capsys):
 @pytest.fixture
 def quiet_app():
     """An app whose worker and animator do not run: nothing but the test draws."""
-    from app.main import build_app
+    from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     a = build_app(server, "default", start=False)
@@ -220,7 +220,7 @@ def test_goal_line_dots_keep_their_size_in_pixels(quiet_app):
     camera, so a dot is DOT_PX pixels near the goal and far from it."""
     import math
 
-    from app.framing import DOT_PX, DOT_RESIZE
+    from app.gui.framing import DOT_PX, DOT_RESIZE
 
     app = quiet_app
     screen = RawClient(app.server)

@@ -21,7 +21,7 @@ from websockets.sync.client import connect
 
 ROOT = Path(__file__).resolve().parent.parent
 PROTO = f"viser-v{viser.__version__}"
-LOG_INTERVAL_S = 10.0  # app/quiet.py's (imported there, so this file runs on old code)
+LOG_INTERVAL_S = 10.0  # app/web/quiet.py's (imported there, so this file runs on old code)
 FD_LIMIT = 48  # the server starts with about 12 open: a flood of 300 runs it out
 
 
@@ -138,8 +138,8 @@ def test_a_live_server_under_abuse_logs_no_traceback_and_still_lets_a_screen_in(
 
 
 def test_quiet_says_each_kind_once_per_interval_with_a_count():
-    from app import quiet as q
-    from app.quiet import Quiet
+    from app.web import quiet as q
+    from app.web.quiet import Quiet
 
     assert q.LOG_INTERVAL_S == LOG_INTERVAL_S
     class Clock:

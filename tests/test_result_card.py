@@ -1,4 +1,4 @@
-"""The result card's words (app/result_card.py), without a browser or a server:
+"""The result card's words (app/gui/card.py), without a browser or a server:
 real flights of the default scenario, and flights moved to cross the goal line
 where a test needs them."""
 
@@ -11,8 +11,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from app import result_card as rc
-from physics.export import captioned_png, kick_csv, kick_report
+from app.gui import card as rc
+from physics.coaching.export import captioned_png, kick_csv, kick_report
 from physics.flight import simulate
 from physics.kick import LaunchTerms, from_launch_terms
 from physics.scenario import load
@@ -206,7 +206,7 @@ def test_corrections_say_faster_or_slower():
 
 def test_the_signed_sliders_are_said_in_words():
     """Target & wall's note: the target and the wall left or right, never a sign."""
-    from app.result_card import aim_point_words
+    from app.gui.card import aim_point_words
     from physics.scenario import load
 
     s = load("default")  # target y = -2.9 (the kicker's left), wall centre y = -0.42

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
+from physics.chance import CATEGORIES, evaluate, genes_from_terms, terms_array
 from physics.kick import LaunchTerms, from_launch_terms
 from physics.player import PlayerError, Scatter, from_dict, load_player, shipped_players
-from physics.robustness import CATEGORIES, evaluate, genes_from_terms, terms_array
 from physics.scenario import load
 from physics.solvers import solve
 

@@ -10,13 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from physics.export import SESSION_COLUMNS, kick_report, png_bytes, session_csv, session_json
-from physics.flight import simulate
-from physics.kick import LaunchTerms, from_launch_terms, strike
-from physics.player import load_player
-from physics.robustness import evaluate
-from physics.scenario import load
-from physics.session import (
+from physics.chance import evaluate
+from physics.coaching.export import (
+    SESSION_COLUMNS,
+    kick_report,
+    png_bytes,
+    session_csv,
+    session_json,
+)
+from physics.coaching.session import (
     MeasuredKick,
     SessionError,
     calibrate,
@@ -26,6 +28,10 @@ from physics.session import (
     spin_from_contact,
     summary,
 )
+from physics.flight import simulate
+from physics.kick import LaunchTerms, from_launch_terms, strike
+from physics.player import load_player
+from physics.scenario import load
 from physics.solvers import solve
 
 DEFAULT = load("default")

@@ -25,7 +25,7 @@ from viser import _messages
 from viser_clients import wait_for as shared_wait_for
 from websockets.sync.client import connect
 
-from app.main import build_app
+from app.gui.main import build_app
 from physics.club.db import SquadDB
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -1,4 +1,4 @@
-"""The keeper who tracks the ball (physics/tracking.py via physics/keeper.py):
+"""The keeper who tracks the ball (physics/core/tracking.py via physics/keeper.py):
 the path he sees, and the saves he makes."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from physics import keeper as K
-from physics import tracking as T
+from physics.core import tracking as T
 from physics.flight import simulate
 from physics.kick import Kick
 from physics.scenario import load

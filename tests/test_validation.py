@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from physics import kernels
-from physics import validation as V
 from physics.ball import BallError, ball_from_dict, default_ball, load_ball, shipped_balls
-from physics.ball_fit import BallFitError, fit_ball, predict
+from physics.coaching import validation as V
+from physics.coaching.ball_fit import BallFitError, fit_ball, predict
+from physics.coaching.session import MeasuredKick, Observed, read_csv
+from physics.core import kernels
 from physics.flight import simulate
 from physics.kick import Kick, LaunchTerms, from_launch_terms
 from physics.scenario import ScenarioError, from_dict, load
-from physics.session import MeasuredKick, Observed, read_csv
 from tests import reference as ref
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -227,7 +227,7 @@ def test_no_ball_gains_energy_without_wind(scenario):
     for _ in range(25):
         genes = np.concatenate([[rng.uniform(12, 35)], rng.normal(size=3) * [0.2, 0.3, 0.2]
                                 + [-1, 0, 0.2], [rng.uniform(0, 80)], rng.normal(size=3)])
-        # In the air: a bounce can turn topspin into pace (physics/bounce.py), which
+        # In the air: a bounce can turn topspin into pace (physics/core/bounce.py), which
         # this translational energy does not count (tests/test_bounce.py checks it).
         f = simulate(s, Kick.from_genes(genes), after_grass=False)
         e = _energy(s, f)

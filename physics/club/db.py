@@ -31,9 +31,9 @@ from pathlib import Path
 from physics.club import faults
 from physics.club.faults import ClubError
 from physics.club.migrations import APPLICATION_ID, MIGRATIONS, SCHEMA_VERSION
+from physics.coaching.session import OBSERVED_COLUMNS, MeasuredKick, Observed
 from physics.kick import LaunchTerms
 from physics.player import PlayerError, PlayerProfile, from_dict
-from physics.session import OBSERVED_COLUMNS, MeasuredKick, Observed
 
 SQLITE_MAGIC = b"SQLite format 3\x00"
 BUSY_TIMEOUT_S = 10.0

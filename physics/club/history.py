@@ -5,7 +5,7 @@ from the spot and in the conditions the session was kicked in (its scenario).
 
 P(goal) is a Monte Carlo of N_COPIES copies flown one by one with the serial
 kernel (`physics.flight.simulate`), not the parallel batch of
-physics/robustness.py: it runs in a GUI callback thread, and only the app's
+physics/chance.py: it runs in a GUI callback thread, and only the app's
 worker may enter a parallel numba kernel."""
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from physics.chance import genes_from_terms, perturbed_terms, standard_normals
 from physics.club.db import SessionRecord
+from physics.coaching.session import MeasuredKick, summary
 from physics.flight import simulate
 from physics.kick import Kick, KickError
 from physics.player import Scatter
-from physics.robustness import genes_from_terms, perturbed_terms, standard_normals
 from physics.scenario import Scenario, ScenarioError, from_dict
-from physics.session import MeasuredKick, summary
 
 N_COPIES = 200  # +-3.5 % on P(goal) at 50 %: enough to see a trend across sessions
 SEED = 13

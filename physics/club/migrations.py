@@ -52,7 +52,7 @@ MIGRATIONS: dict[int, str] = {
         scenario TEXT NOT NULL,
         objective TEXT NOT NULL,
         p_goal REAL,
-        report TEXT NOT NULL            -- physics.export.kick_report's JSON
+        report TEXT NOT NULL            -- physics.coaching.export.kick_report's JSON
     );
     -- Calibrated balls, once they exist: a name and its JSON.
     CREATE TABLE balls (
@@ -63,7 +63,7 @@ MIGRATIONS: dict[int, str] = {
     );
     """,
     # Issue 21: everything a session held. A kick keeps where the foot met the ball and
-    # what was seen of its flight (physics/session.py's columns), so a saved session
+    # what was seen of its flight (physics/coaching/session.py's columns), so a saved session
     # can calibrate a ball later; NULL where it was not given (and in older kicks).
     2: """
     ALTER TABLE kicks ADD COLUMN contact_left_cm REAL;

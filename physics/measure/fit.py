@@ -15,7 +15,7 @@ is the middle of its exposure, each row shifted by the rolling shutter's
 readout when it is known), the five taps (the ball's from its blob at rest), and
 the ball's apparent radius at rest (its distance from the camera).
 
-As in physics/ball_fit.py, the flight is the model's with the wall and the
+As in physics/coaching/ball_fit.py, the flight is the model's with the wall and the
 keeper taken away and the ball flown 100 m up (the air is the same at every
 height) so that no grass or frame ends it before the goal line. Frames after the
 fitted flight reaches the goal line, or meets the grass, are not used. The fit is
@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from physics import launch
-from physics import layout as L
+from physics.core import layout as L
 from physics.flight import simulate_params
 from physics.kick import Kick, LaunchTerms
 from physics.measure import MeasureError

@@ -5,7 +5,7 @@ wall's `wall_reach_m` (how much higher it reaches as the ball passes than the
 wall the kick was chosen against), his `choice_spread` among the candidate
 kicks, and the keeper's `reaction_s`
 (movement onset), `gain_per_s`, `lag_s` and `max_dive_m` (how far he travels,
-steps and dive together: physics/tracking.py). Each shot's
+steps and dive together: physics/core/tracking.py). Each shot's
 likelihood is the model's probability of its outcome (goal, saved, blocked,
 off target, woodwork) from its spot.
 

@@ -13,8 +13,8 @@ A shot from a spot (distance out, across) is, in this model:
    a large one any of them.
 3. **Execution**: the player's scatter (physics/player.py), here `scale` times
    the base spread BASE_SCATTER, one standard deviation per launch term.
-4. **The flight** (physics/flight.py with the bounce, physics/bounce.py), the
-   wall, and the keeper who tracks the ball (physics/tracking.py).
+4. **The flight** (physics/flight.py with the bounce, physics/core/bounce.py), the
+   wall, and the keeper who tracks the ball (physics/core/tracking.py).
 
 Every spot of a grid (`Grid`) is simulated once per scatter scale; the keeper's
 save is judged afterwards for any keeper, so a fit over the keeper's terms flies
@@ -32,14 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from physics import keeper as K
-from physics import layout as L
-from physics import tracking as T
-from physics.flight import fly_on
-from physics.keeper import Keeper, KeeperProfile
-from physics.kick import Kick
-from physics.player import Scatter
-from physics.realism.data import CLASSES, GOAL, SAVED, Shots
-from physics.robustness import (
+from physics.chance import (
     CATEGORIES,
     categorise,
     genes_from_terms,
@@ -48,6 +41,13 @@ from physics.robustness import (
     standard_normals,
     terms_array,
 )
+from physics.core import layout as L
+from physics.core import tracking as T
+from physics.flight import fly_on
+from physics.keeper import Keeper, KeeperProfile
+from physics.kick import Kick
+from physics.player import Scatter
+from physics.realism.data import CLASSES, GOAL, SAVED, Shots
 from physics.scenario import PLAYER_WIDTH_M, Scenario
 from physics.setpiece import OUTSIDE_POST_M, free_kick_from
 
@@ -293,7 +293,7 @@ def fly_grid(grid: Grid, scale: float, n: int, seed: int = 0,
 
 @dataclass(frozen=True)
 class KeeperTerms:
-    """The keeper's fitted terms (physics/tracking.py)."""
+    """The keeper's fitted terms (physics/core/tracking.py)."""
 
     reaction_s: float
     gain_per_s: float

@@ -19,9 +19,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from physics.chance import evaluate
 from physics.kick import Kick
 from physics.player import PlayerProfile
-from physics.robustness import evaluate
 from physics.scenario import Scenario
 from physics.solvers.default import DefaultSolver
 from physics.solvers.engine import (

@@ -24,7 +24,7 @@ from collections.abc import Generator
 
 import numpy as np
 
-from physics import layout
+from physics.core import layout
 from physics.flight import BatchResult
 from physics.solvers.cmaes import CMAES
 from physics.solvers.engine import Best

@@ -19,10 +19,10 @@ from typing import Protocol
 
 import numpy as np
 
-from physics import layout
+from physics.chance import Robustness
+from physics.core import layout
 from physics.flight import BatchResult, Flight, simulate
 from physics.kick import Kick
-from physics.robustness import Robustness
 from physics.scenario import Scenario
 
 # Ceilings on any budget, whoever asks (CLI, scenario, app): a solve that could

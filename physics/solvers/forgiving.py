@@ -31,17 +31,17 @@ from __future__ import annotations
 import numpy as np
 
 from physics import keeper, launch
-from physics import layout as L
-from physics.flight import BatchResult, fly_on
-from physics.kick import Kick
-from physics.player import PlayerProfile
-from physics.robustness import (
+from physics.chance import (
     genes_from_terms,
     line_params,
     perturbed_terms,
     standard_normals,
     terms_array,
 )
+from physics.core import layout as L
+from physics.flight import BatchResult, fly_on
+from physics.kick import Kick
+from physics.player import PlayerProfile
 from physics.scenario import Scenario
 from physics.solvers.cmaes import CMAES
 from physics.solvers.engine import Best

@@ -15,7 +15,7 @@ import dataclasses
 import numpy as np
 
 from physics import keeper
-from physics import layout as L
+from physics.core import layout as L
 from physics.flight import BatchResult, fly_population
 from physics.scenario import Scenario
 

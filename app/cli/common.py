@@ -1,0 +1,164 @@
+"""What every command shares: the one-line usage error, the `--kick` reader, and
+the options for the air, the ball, the keeper and the player (`simulate`, `solve`,
+`robustness`, `session`, `atlas`, `measure`). No command imports another; they
+meet here."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from physics import schema
+from physics.atmosphere import Conditions
+from physics.ball import BallError, load_ball, shipped_balls
+from physics.core.layout import AEROS
+from physics.keeper import KeeperError, shipped_keepers
+from physics.keeper import resolve as resolve_keeper
+from physics.kick import Kick, KickError
+from physics.player import PlayerError, PlayerProfile, load_player
+from physics.scenario import Scenario, load
+from physics.schema import short
+
+
+class UsageError(Exception):
+    """Bad input from the command line."""
+
+
+def parse_kick(text: str) -> Kick:
+    parts = [x.strip() for x in text.split(",")]
+    if len(parts) != 8:
+        raise UsageError(f"--kick needs 8 comma-separated numbers s,n1,n2,n3,w,a1,a2,a3; "
+                         f"got {len(parts)}")
+    try:
+        genes = [float(x) for x in parts]
+    except ValueError:
+        raise UsageError(f"--kick must be numbers, got {schema.short(text)}") from None
+    if not all(math.isfinite(g) for g in genes):
+        raise UsageError("--kick must be finite numbers (no nan or inf)")
+    if not 0 < genes[0] <= schema.KICK_MAX_SPEED_MPS:
+        raise UsageError(f"--kick: the speed s must lie in (0, {schema.KICK_MAX_SPEED_MPS:g}] "
+                         f"m/s, got {genes[0]:g}")
+    if not 0 <= genes[4] <= schema.KICK_MAX_SPIN_RAD_S:
+        raise UsageError(f"--kick: the spin w must lie in [0, {schema.KICK_MAX_SPIN_RAD_S:g}] "
+                         f"rad/s, got {genes[4]:g}")
+    if any(abs(g) > schema.KICK_MAX_COMPONENT for g in (*genes[1:4], *genes[5:8])):
+        raise UsageError(f"--kick: direction and axis components must lie in "
+                         f"[-{schema.KICK_MAX_COMPONENT:g}, {schema.KICK_MAX_COMPONENT:g}] "
+                         "(they are normalised)")
+    try:
+        return Kick.from_genes(genes)
+    except KickError as exc:
+        raise UsageError(f"--kick: {exc}") from None
+
+
+def finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {short(text)}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {short(text)}")
+    return value
+
+
+def add_air_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options that override the scenario's aerodynamics and match conditions."""
+    group = parser.add_argument_group("air and ball (override the scenario)")
+    group.add_argument("--aero", choices=sorted(AEROS), help="aerodynamic model")
+    group.add_argument("--altitude", type=finite_float, metavar="M",
+                       help="altitude of the pitch above sea level, m")
+    group.add_argument("--temperature", type=finite_float, metavar="DEGC",
+                       help="air temperature, degC (default: the standard atmosphere's)")
+    group.add_argument("--humidity", type=finite_float, metavar="PERCENT",
+                       help="relative humidity, 0-100 %%")
+    group.add_argument("--spin-decay", type=finite_float, metavar="S",
+                       help="time constant of the spin's exponential decay, s (0: none)")
+    group.add_argument("--keeper", metavar="NAME|FILE|none",
+                       help="the goalkeeper: a shipped profile "
+                       f"({', '.join(shipped_keepers())}), a JSON profile, or none (an empty "
+                       "goal); he takes the usual set-up (docs/keeper.md)")
+    group.add_argument("--ball", metavar="NAME|FILE",
+                       help="the make of ball the measured model flies: a shipped ball "
+                       f"({', '.join(shipped_balls())}) or a JSON ball file, e.g. one "
+                       "written by `freekick session --calibrate-ball` (docs/validation.md)")
+
+
+def apply_air_arguments(scenario: Scenario, args: argparse.Namespace) -> Scenario:
+    if getattr(args, "aero", None) is not None:
+        scenario = scenario.replace(aero=args.aero)
+    if any(getattr(args, k, None) is not None for k in ("altitude", "temperature", "humidity")):
+        base = scenario.conditions or Conditions()
+        humidity = base.relative_humidity if args.humidity is None else args.humidity / 100.0
+        conditions = Conditions(
+            altitude_m=base.altitude_m if args.altitude is None else args.altitude,
+            temperature_c=base.temperature_c if args.temperature is None else args.temperature,
+            relative_humidity=humidity,
+        )
+        flags = {"altitude_m": "--altitude", "temperature_c": "--temperature",
+                 "relative_humidity": "--humidity"}
+        for name, message in conditions.problems():
+            if name == "relative_humidity":
+                message = f"must be a percentage from 0 to 100, got {args.humidity}"
+            raise UsageError(f"{flags[name]} {message}")
+        scenario = scenario.with_conditions(conditions)
+    decay = getattr(args, "spin_decay", None)
+    if decay is not None:
+        if decay < 0:
+            raise UsageError(f"--spin-decay must not be negative, got {decay}")
+        scenario = scenario.replace(spin_decay_s=decay or None)
+    ball = getattr(args, "ball", None)
+    if ball is not None:
+        try:
+            scenario = scenario.replace(ball_type=load_ball(ball))
+        except BallError as exc:
+            raise UsageError(f"--ball: {exc}") from None
+    name = getattr(args, "keeper", None)
+    if name is not None:
+        try:
+            scenario = scenario.replace(keeper=resolve_keeper(name))
+        except KeeperError as exc:
+            raise UsageError(f"--keeper: {exc}") from None
+    return scenario
+
+
+def scenario_and_player(args: argparse.Namespace) -> tuple[Scenario, PlayerProfile | None]:
+    """The scenario of --scenario with the air options applied and, with --player,
+    that player's limits as its search ranges."""
+    scenario = apply_air_arguments(load(args.scenario), args)
+    name = getattr(args, "player", None)
+    if name is None:
+        return scenario, None
+    player = squad_profile(args, name)
+    if player is None:
+        try:
+            player = load_player(name)
+        except PlayerError as exc:
+            raise UsageError(str(exc)) from None
+    return player.for_scenario(scenario), player
+
+
+def squad_profile(args: argparse.Namespace, name: str) -> PlayerProfile | None:
+    """The squad's own profile of that name, for a command given --data (read only:
+    the database is not changed, nor made); None without --data or such a player."""
+    if getattr(args, "data", None) is None:
+        return None
+    from app.cli.squad import open_db
+
+    with open_db(args, "read") as db:
+        return db.player(name)
+
+
+def int_in(lo: int, hi: int | None = None, what: str = "a whole number"):
+    """An argparse type: an integer in [lo, hi], with a one-line message otherwise."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text.strip())
+        except ValueError:  # also a number of over 4300 digits
+            raise argparse.ArgumentTypeError(f"must be {what}, got {short(text)}") from None
+        if value < lo or (hi is not None and value > hi):
+            bound = f"lie in {lo}-{hi}" if hi is not None else f"be at least {lo}"
+            raise argparse.ArgumentTypeError(f"must {bound}, got {value}")
+        return value
+
+    return parse

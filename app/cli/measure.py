@@ -1,0 +1,136 @@
+"""`freekick measure VIDEO --corners ... --ball-px u,v`: a kick measured from an
+ordinary clip (physics/measure, docs/measure.md), in launch-monitor terms with
+its uncertainty, the track, the fit's residual and the frames used."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from app.cli.common import UsageError, add_air_arguments, apply_air_arguments
+from physics import schema
+from physics.scenario import DEFAULT_SCENARIO, load
+
+# A phone's 20 s of 4K is about 300 MB; a clip of a kick is a few seconds.
+MAX_VIDEO_BYTES = 300_000_000
+MAX_TAP_PX = 100_000.0
+
+
+def add_measure_parser(sub) -> None:
+    p = sub.add_parser("measure", help="measure a kick (speed, launch, direction, spin) from a "
+                                       "video of it")
+    p.add_argument("video", help="the clip: a phone's mp4/mov/avi, the ball at rest in its "
+                                 "first frame (docs/measure.md)")
+    p.add_argument("--corners", required=True, metavar='"u1,v1;u2,v2;u3,v3;u4,v4"',
+                   help="the goal mouth's corners in the first frame, in pixels: left post's "
+                        "foot, left post's top, right post's top, right post's foot (as the "
+                        "camera sees them)")
+    p.add_argument("--ball-px", required=True, metavar="u,v",
+                   help="the ball at rest in the first frame, in pixels")
+    p.add_argument("--scenario", default=DEFAULT_SCENARIO,
+                   help="shipped name or a JSON path: where the ball lay (its spot), the goal, "
+                        "the ball and the air")
+    p.add_argument("--readout-ms", type=float, default=0.0, metavar="MS",
+                   help="the camera's rolling-shutter readout, top row to bottom, if known "
+                        "(default 0: not modelled)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_air_arguments(p)
+
+
+def parse_pixel(text: str, flag: str) -> tuple[float, float]:
+    parts = [x.strip() for x in text.split(",")]
+    if len(parts) != 2:
+        raise UsageError(f"{flag} needs a pixel as u,v; got {schema.short(text)}")
+    try:
+        u, v = (float(x) for x in parts)
+    except ValueError:
+        raise UsageError(f"{flag} must be numbers, got {schema.short(text)}") from None
+    if not (math.isfinite(u) and math.isfinite(v)) or max(abs(u), abs(v)) > MAX_TAP_PX:
+        raise UsageError(f"{flag} must be finite pixels of at most {MAX_TAP_PX:g}, got "
+                         f"{schema.short(text)}")
+    return u, v
+
+
+def parse_corners(text: str) -> tuple[tuple[float, float], ...]:
+    parts = [x for x in text.split(";")]
+    if len(parts) != 4:
+        raise UsageError(f'--corners needs 4 pixels "u1,v1;u2,v2;u3,v3;u4,v4" (left foot, '
+                         f"left top, right top, right foot); got {len(parts)}")
+    return tuple(parse_pixel(p, f"--corners (corner {i + 1})") for i, p in enumerate(parts))
+
+
+def check_video(path: Path) -> None:
+    shown = schema.short(str(path))
+    try:
+        if not path.exists():
+            raise UsageError(f"no video file at {shown}")
+        if not path.is_file():
+            raise UsageError(f"{shown} is not a file")
+        size = path.stat().st_size
+    except OSError as exc:
+        raise UsageError(f"cannot read {shown}: {exc.strerror or exc}") from None
+    if size > MAX_VIDEO_BYTES:
+        raise UsageError(f"{shown} is {size:,} bytes; the limit is {MAX_VIDEO_BYTES:,} (trim "
+                         "the clip to the kick)")
+    if size == 0:
+        raise UsageError(f"{shown} is empty")
+
+
+def run_measure(args: argparse.Namespace) -> int:
+    from physics.measure import MeasureError
+    from physics.measure.camera import Taps
+    from physics.measure.fit import measure_clip
+
+    corners = parse_corners(args.corners)
+    ball = parse_pixel(args.ball_px, "--ball-px")
+    if not (math.isfinite(args.readout_ms) and 0.0 <= args.readout_ms <= 100.0):
+        raise UsageError(f"--readout-ms must lie in 0-100, got {args.readout_ms:g}")
+    path = Path(args.video)
+    check_video(path)
+    scenario = apply_air_arguments(load(args.scenario), args)
+    try:
+        m = measure_clip(path, Taps(corners, ball), scenario, args.readout_ms / 1e3)
+    except MeasureError as exc:
+        raise UsageError(f"{path.name}: {exc}") from None
+    if args.json:
+        print(json.dumps({"video": str(path), "scenario": scenario.name, **m.to_json()}))
+        return 0
+    for line in summary_lines(m, path.name):
+        print(line)
+    return 0
+
+
+def summary_lines(m, name: str) -> list[str]:
+    """The measurement for a person to read."""
+    t, se = m.terms, m.se
+    cam = m.camera
+    pos = cam.position_m
+    lines = [
+        f"measured from {name} ({cam.width_px} x {cam.height_px} px, {m.fps:g} fps, "
+        f"{m.frames_total} frames; the ball in {m.frames_used} of them in flight)",
+        f"  speed        {m.speed_kmh:6.1f} km/h  +/- {3.6 * se['speed_mps']:.1f}   "
+        f"({t.speed_mps:.2f} m/s)",
+        f"  launch       {t.launch_deg:6.1f} deg   +/- {se['launch_deg']:.1f}",
+        f"  azimuth      {t.azimuth_deg:+6.1f} deg   +/- {se['azimuth_deg']:.1f}   "
+        "(from the line ball -> target, + to the left)",
+        f"  spin         {t.spin_rpm:6.0f} rpm   +/- {se['spin_rpm']:.0f}",
+        f"  axis tilt    {t.axis_tilt_deg:+6.0f} deg   +/- {se['tilt_deg']:.0f}   "
+        "(0 backspin, +90 curls left, -90 right, 180 topspin; rifle taken as 0)",
+        f"  bend         {m.bend_left_m:+6.2f} m     +/- {se['bend_left_m']:.2f}   "
+        "(at the goal line, off the launch's straight line, + to the left)",
+        f"  crossing     y {m.cross_yz_m[0]:+.2f} m, z {m.cross_yz_m[1]:.2f} m (the fitted "
+        "flight at the goal line)",
+        f"  camera       focal {cam.focal_px:.0f} px (field of view {cam.hfov_deg:.1f} deg "
+        f"across), at x {pos[0]:.1f}, y {pos[1]:+.1f}, z {pos[2]:.1f} m; taps within "
+        f"{m.tap_residual_px:.1f} px",
+        f"  fit          {m.residual_px:.2f} px RMS over {m.frames_used} frames; the strike "
+        f"at {m.strike_s:.3f} s (+/- {1e3 * se['strike_s']:.1f} ms)",
+        f"  in words: {m.words()}",
+        *(f"  note: {n}" for n in m.notes),
+        "  track (t s, u px, v px):",
+    ]
+    lines += [f"    {ts:7.3f} {u:8.1f} {v:8.1f}" for ts, (u, v) in zip(m.track_t_s, m.track_px,
+                                                                      strict=True)]
+    return lines

@@ -1,0 +1,145 @@
+"""`freekick serve`: start the coaching app."""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import ipaddress
+import signal
+import socket
+import sys
+import time
+
+from app.cli.common import UsageError
+from physics.scenario import load
+
+
+class PortTakenError(RuntimeError):
+    pass
+
+
+def resolve_host(host: str) -> tuple[int, tuple]:
+    """(address family, socket address) for --host, or a UsageError that says the host
+    is bad (not that the port is taken)."""
+    if not host or len(host) > 253 or any(c.isspace() for c in host):
+        raise UsageError(f"--host {host!r} is not a host name or an IP address")
+    try:
+        infos = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError, ValueError):
+        raise UsageError(f"--host {host!r} is not an address of this computer or a name "
+                         "that resolves (try 127.0.0.1, or 0.0.0.0 for every interface)"
+                         ) from None
+    family, _, _, _, address = infos[0]
+    return family, address
+
+
+def check_port(host: str, port: int) -> None:
+    """viser silently moves to the next free port; we would rather say so. A host
+    that is not this computer's, or a port that needs root, is said as such."""
+    family, address = resolve_host(host)
+    with socket.socket(family, socket.SOCK_STREAM) as sock:
+        try:
+            sock.bind((address[0], port, *address[2:]))
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                raise PortTakenError(
+                    f"port {port} on {host} is taken ({exc.strerror}); pick another with --port"
+                ) from None
+            if exc.errno == errno.EADDRNOTAVAIL:
+                raise UsageError(f"--host {host!r} is not an address of this computer "
+                                 "(`hostname -I` lists them; 0.0.0.0 serves them all)") from None
+            if exc.errno == errno.EACCES:
+                raise UsageError(f"port {port} needs administrator rights (ports below 1024); "
+                                 "pick another with --port") from None
+            raise UsageError(f"cannot serve on {host}:{port}: {exc.strerror or exc}") from None
+
+
+def url_host(host: str) -> str:
+    """The host as written in a URL: 'localhost' for the IPv4 loopback (a browser may
+    try 127.0.0.1 first for 'localhost', so ::1 stays as it is), IPv6 in brackets."""
+    if host in ("127.0.0.1", "localhost"):
+        return "localhost"
+    return f"[{host}]" if ":" in host else host
+
+
+def is_loopback(host: str) -> bool:
+    """Whether --host binds this computer's loopback only (127.x, ::1, localhost)."""
+    _, address = resolve_host(host)
+    try:
+        return ipaddress.ip_address(address[0]).is_loopback
+    except ValueError:
+        return False
+
+
+def lan_address() -> str | None:
+    """This computer's address on its network, as a tablet would reach it: the
+    source address of a route out (a UDP connect sends nothing)."""
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+            sock.connect(("10.255.255.255", 1))
+            address = sock.getsockname()[0]
+    except OSError:
+        return None
+    return None if address.startswith("127.") or address == "0.0.0.0" else address
+
+
+def serve(scenario_name: str, host: str, port: int, access_code: str | None = None,
+          data: str | None = None, demo: bool = False) -> int:
+    """demo: start the live demo (app/gui/demo.py) once the app is up (`freekick demo`)."""
+    load(scenario_name)  # a bad scenario fails here, before any server starts
+    from app.cli.squad import open_db
+    from app.web.access import AccessCode, check_code, new_code
+
+    if access_code is not None:
+        check_code(access_code)
+    try:
+        check_port(host, port)
+    except PortTakenError as exc:
+        raise UsageError(str(exc)) from None
+    # Anything but loopback is a network others share: a code, made here unless given.
+    if access_code is None and not is_loopback(host):
+        access_code = new_code()
+    squad = open_db(argparse.Namespace(data=data), "auto")  # a bad one: one line, exit 2
+    from app.gui.main import build_app
+    from app.web.origin import viser_server
+
+    access = AccessCode(access_code, port) if access_code is not None else None
+    # The websocket takes only pages from this server's own addresses (app/web/origin.py),
+    # and with a code every request needs it (app/web/access.py).
+    server, _ = viser_server(host, port, access=access, verbose=False)
+    if server.get_port() != port:
+        server.stop()
+        squad.close()
+        raise UsageError(f"port {port} is taken; pick another with --port")
+    print("freekick: warming up the solver...", file=sys.stderr)
+    shown = url_host(host)
+    if host in ("0.0.0.0", "::", ""):
+        shown = lan_address() or url_host(socket.gethostname())
+    join = access.join_url(shown) if access is not None else f"http://{shown}:{port}"
+    app = build_app(server, scenario_name, squad=squad, join_url=join if access else None)
+    if demo:
+        app.controls.on_demo(None)  # as if Demo were pressed: every screen sees it
+    print(f"freekick: open {join} (Ctrl-C stops)", flush=True)
+    print(f"freekick: squad database {squad.path}" + (
+        " (read-only: the Squad panel shows it; nothing new is saved)" if squad.read_only
+        else ""), flush=True)
+    if access is not None:
+        print("freekick: every screen needs the access code: open the address above (the "
+              "coach's screen shows it as a QR code under Join from a tablet)", flush=True)
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    # Ctrl-C even when started from a shell that ignores SIGINT in the background,
+    # and a clean stop on SIGTERM (a service manager, a test harness).
+    signal.signal(signal.SIGINT, interrupt)
+    signal.signal(signal.SIGTERM, interrupt)
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        print("\nfreekick: stopping", file=sys.stderr)
+    finally:
+        app.stop()
+        server.stop()
+        squad.close()
+    return 0

@@ -1,0 +1,193 @@
+"""`freekick session FILE.csv`: fly a measured session, say what to change on each
+kick, summarise it, and optionally write a calibrated player profile and exports."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from app.cli.common import UsageError, scenario_and_player
+from physics import schema
+from physics.coaching.export import session_csv, session_json
+from physics.coaching.session import (
+    MAX_CSV_BYTES,
+    SessionError,
+    calibrate,
+    fly_session,
+    read_csv,
+    summary,
+)
+from physics.solvers import SolverError, solve
+
+
+def output_path(text: str | None, flag: str) -> Path | None:
+    """Where an output goes, checked before any work: its folder must exist and it
+    must not be a folder itself."""
+    if text is None:
+        return None
+    path = Path(text)
+    shown = schema.short(text)
+    try:
+        if path.is_dir():
+            raise UsageError(f"{flag} {shown} is a folder; give a file name")
+        parent = path.parent
+        if not parent.is_dir():
+            raise UsageError(f"{flag} {shown}: the folder {schema.short(str(parent))} does not "
+                             "exist")
+    except (OSError, ValueError) as exc:  # a name too long for the system, a NUL byte
+        raise UsageError(f"{flag} {shown} is not a usable file name ({exc})") from None
+    return path
+
+
+def write(path: Path, flag: str, content: str) -> None:
+    try:
+        path.write_text(content)
+    except OSError as exc:
+        raise UsageError(f"{flag}: cannot write {str(path)!r}: {exc.strerror or exc}") from None
+
+
+def read_session_text(path: Path) -> str:
+    try:
+        if path.is_dir():
+            raise UsageError(f"session file {str(path)!r} is a folder")
+        raw = schema.read_bounded(path, 4 * MAX_CSV_BYTES)  # not by its size: /dev/zero
+        if raw is None:
+            raise UsageError(f"session file {str(path)!r} is over {4 * MAX_CSV_BYTES:,} bytes; "
+                             f"the limit is {MAX_CSV_BYTES:,} characters")
+        return raw.decode("utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise UsageError(f"cannot read session file {str(path)!r}: {reason}") from None
+
+
+def run_session(args: argparse.Namespace) -> int:
+    outputs = {flag: output_path(getattr(args, attr), flag) for flag, attr in (
+        ("--export-csv", "export_csv"), ("--export-json", "export_json"),
+        ("--calibrate", "calibrate"), ("--calibrate-ball", "calibrate_ball"))}
+    text = read_session_text(Path(args.csv))
+    db = None
+    if getattr(args, "save", False):
+        if args.player is None:
+            raise UsageError("--save needs --player (whose session it is)")
+        from app.cli.squad import open_db
+
+        db = open_db(args)  # a bad database is said before any work
+    try:
+        return _run(args, text, db, outputs)
+    finally:
+        if db is not None:
+            db.close()
+
+
+def warn_skipped(errors) -> None:
+    """The bad rows, one line each, on stderr: warnings, not the result."""
+    for line, message in errors:
+        print(f"line {line}: skipped: {message}", file=sys.stderr)
+
+
+def squad_player(args: argparse.Namespace, db):
+    """--player as the squad's own profile of that name, else shipped or a file."""
+    scenario, player = (scenario_and_player(argparse.Namespace(**{**vars(args), "player": None}))
+                        if db is not None and db.player(args.player) is not None
+                        else scenario_and_player(args))
+    if db is not None and player is None:
+        player = db.player(args.player)
+        scenario = player.for_scenario(scenario)
+    return scenario, player
+
+
+def _run(args: argparse.Namespace, text: str, db, outputs: dict) -> int:
+    scenario, player = squad_player(args, db)
+    if args.calibrate and player is None:
+        raise UsageError("--calibrate needs --player (the profile whose limits to keep)")
+    if args.objective == "forgiving" and player is None:
+        raise UsageError("--objective forgiving needs --player (whose scatter to forgive)")
+    try:
+        session = read_csv(text, scenario.ball_radius_m)
+    except SessionError as exc:
+        raise UsageError(f"{args.csv}: {exc}") from None
+    if not session.kicks:
+        if not args.json:
+            warn_skipped(session.errors)
+        raise UsageError(f"{args.csv}: no usable kicks: all {len(session.errors)} rows are bad "
+                         f"(first, line {session.errors[0][0]}: {session.errors[0][1]})")
+    if args.calibrate and len(session.kicks) < 2:
+        raise UsageError("--calibrate: a session needs at least 2 kicks to measure a spread")
+    ball_fit = None
+    if outputs["--calibrate-ball"]:
+        # Before the solve and every other output: a fit that cannot be made says so
+        # and nothing is written.
+        from physics.coaching.ball_fit import BallFitError, fit_ball
+
+        try:
+            ball_fit = fit_ball(scenario, session.kicks,
+                                name=Path(outputs["--calibrate-ball"]).stem)
+        except BallFitError as exc:
+            raise UsageError(f"--calibrate-ball: {exc}") from None
+        write(outputs["--calibrate-ball"], "--calibrate-ball",
+              json.dumps(ball_fit.ball.to_json(), indent=2))
+    try:
+        optimum = solve(scenario, "default", seed=args.seed, objective=args.objective,
+                        player=player, report_copies=10).kick
+    except SolverError as exc:
+        raise UsageError(str(exc)) from None
+    flown = fly_session(scenario, session, optimum)
+    if outputs["--export-csv"]:
+        write(outputs["--export-csv"], "--export-csv", session_csv(flown))
+    data = session_json(scenario, flown, session.errors)
+    if ball_fit is not None:
+        data["ball_fit"] = ball_fit_json(ball_fit)
+    if outputs["--export-json"]:
+        write(outputs["--export-json"], "--export-json", json.dumps(data, indent=1))
+    if outputs["--calibrate"]:
+        try:
+            profile = calibrate(player, session.kicks)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+        write(outputs["--calibrate"], "--calibrate", json.dumps(profile.to_json(), indent=2))
+    saved = None
+    if db is not None:
+        from physics.club.db import ClubError
+        from physics.club.history import usual_kick_p_goal
+
+        try:
+            saved = db.save_session(player.name, Path(args.csv).name[:200], scenario.name,
+                                    scenario.to_json(), session.kicks, session.errors,
+                                    usual_kick_p_goal(scenario, session.kicks))
+        except ClubError as exc:
+            raise UsageError(f"session not saved: {exc}") from None
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    warn_skipped(session.errors)
+    for f in flown:
+        print(f"{f.kick.label:12s} {f.flight.outcome:8s} miss {f.flight.miss_m * 100:6.1f} cm;"
+              f" to the optimum: {f.correction}")
+    stats = summary(session.kicks)
+    print(f"session      {len(session.kicks)} kicks, "
+          f"{sum(f.flight.scored for f in flown)} goals"
+          + (f", {len(session.errors)} bad lines skipped" if session.errors else "")
+          + "; mean (spread): " + ", ".join(
+              f"{name} {s['mean']:.1f} ({s['sd']:.1f})" for name, s in stats.items()))
+    if args.calibrate:
+        print(f"profile      written to {args.calibrate}")
+    if ball_fit is not None:
+        print(f"ball         written to {args.calibrate_ball}")
+        for line in ball_fit.summary_lines():
+            print(f"             {line}")
+    if saved is not None:
+        print(f"saved        session {saved} of {player.name!r} in {db.path}")
+    sys.stdout.flush()
+    return 0
+
+
+def ball_fit_json(fit) -> dict:
+    return {
+        "drag_multiplier": fit.drag, "drag_multiplier_sd": fit.drag_sd,
+        "lift_multiplier": fit.lift, "lift_multiplier_sd": fit.lift_sd,
+        "rms_position_m": fit.rms_position_m, "rms_time_s": fit.rms_time_s,
+        "kicks": [{"label": k.label, "observed": k.observed, "model": k.model,
+                   "residual": k.residual} for k in fit.kicks],
+    }

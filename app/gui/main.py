@@ -1,0 +1,213 @@
+"""Assembles the app on a viser server: state, scene, panels, controls, the
+solver worker and the animator."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import viser
+
+from app.gui.animator import Animator
+from app.gui.framing import DEFAULT_PRESET, PRESETS, Framing, camera_pose
+from app.gui.panels.air import AirPanel
+from app.gui.panels.atlas import AtlasPanel
+from app.gui.panels.coaching import CoachingPanel
+from app.gui.panels.controls import ControlPanel
+from app.gui.panels.keeper import KeeperPanel
+from app.gui.player_view import PlayerViews, Roles
+from app.gui.scene import Scene
+from app.gui.state import AppState, WallLayout
+from app.gui.view import Panels, View, add_plot
+from app.gui.worker import Worker
+from app.web.guard import GuiGuard
+from app.web.rate import SOLVE, RateLimit
+from physics.scenario import load
+
+# The start-up solve takes 1-3 s once the kernels are compiled; past this the app
+# serves anyway and the solve lands when it lands.
+START_SOLVE_WAIT_S = 120.0
+
+
+@dataclass
+class App:
+    server: viser.ViserServer
+    state: AppState
+    scene: Scene
+    view: View
+    panels: Panels
+    controls: ControlPanel
+    air: AirPanel
+    coaching: CoachingPanel
+    worker: Worker
+    animator: Animator
+    guard: GuiGuard | None = None  # what clients send, checked before viser applies it
+    solve_limit: RateLimit | None = None  # Solve presses per screen
+    keeper: KeeperPanel | None = None  # Keeper & wall
+    atlas_panel: AtlasPanel | None = None  # Atlas
+    squad: object | None = None  # app.gui.panels.squad.SquadPanel: the squad database's panel
+    framing: Framing | None = None  # camera presets and the panel's place, per screen
+    roles: Roles | None = None  # the player view and the coach's lock, enforced here
+    player_views: PlayerViews | None = None  # each screen's own controls
+
+    def notify_all(self, title: str, body: str) -> None:
+        for client in self.server.get_clients().values():
+            client.add_notification(title, body, auto_close_seconds=6.0, color="red")
+
+    def stop(self) -> None:
+        self.worker.stop()
+        self.animator.stop()
+        self.coaching.video.stop()  # the uploaded clip's folder
+        if self.squad is not None:
+            self.squad.stop()
+
+
+def build_app(server: viser.ViserServer, scenario_name: str = "default",
+              scenarios_dir: Path | None = Path("scenarios"), start: bool = True,
+              squad=None, join_url: str | None = None, solve_at_start: bool = True) -> App:
+    """squad: a physics.club.db.SquadDB the app saves into (none: nothing is kept);
+    join_url: the address with the access code, shown as a QR code; solve_at_start:
+    solve the opening situation once warmed up (with start), so that the first screen
+    opens on a solved kick and its card, not on an empty scene."""
+    scenario = load(scenario_name)
+    state = AppState(scenario=scenario, scenario_name=scenario.name,
+                     wall_layout=WallLayout.from_scenario(scenario),
+                     wall_thickness_m=scenario.wall.thickness_m if scenario.wall else 0.4,
+                     generations=scenario.ga.generations)
+    server.gui.configure_theme(control_width="large", show_share_button=False)
+    scene = Scene.build(server, scenario)
+    gui = server.gui
+    with gui.add_folder("Solve"):
+        solve_button = gui.add_button("Solve", color="green", icon=viser.Icon.TARGET)
+        stop_button = gui.add_button("Stop", disabled=True, icon=viser.Icon.PLAYER_STOP)
+        progress = gui.add_progress_bar(0.0, animated=False)
+        status = gui.add_markdown("Warming up the solver...")
+        result = gui.add_markdown("Press **Solve** to find the kick.")
+        picture = gui.add_html("", visible=False)
+        robustness = gui.add_markdown("")
+        plot = add_plot(server)
+    panels = Panels(solve_button, stop_button, progress, status, plot, result, picture,
+                    robustness)
+    view = View(server, scene, panels)
+    app_ref: dict[str, App] = {}
+
+    def notify(title: str, body: str) -> None:
+        app_ref["app"].notify_all(title, body)
+
+    worker = Worker(state, view, notify)
+
+    def notify_client(client, title: str, body: str) -> None:
+        targets = [client] if client is not None else list(server.get_clients().values())
+        for c in targets:
+            c.add_notification(title, body, auto_close_seconds=6.0, color="red")
+
+    framing = Framing(server, state, scene)  # every screen's camera, framed for its canvas
+    set_camera = framing.set_preset
+    show_scenario = view.show_scenario
+
+    def show_and_frame(s) -> None:  # the worker redrew the scene: re-frame the screens
+        show_scenario(s)
+        framing.on_scenario(s)
+
+    view.show_scenario = show_and_frame
+
+    guard = GuiGuard(server, notify_client)  # first, so no value reaches a callback unchecked
+    controls = ControlPanel(server, state, worker, notify_client, scenarios_dir, set_camera)
+    air = AirPanel(server, state, worker, notify_client)
+    controls.listeners.append(air.sync)  # a picked scenario brings its own air
+    worker.comparison_note = air.c.comparison
+    coaching = CoachingPanel(server, state, worker, controls, notify_client)
+    worker.session_note = coaching.c.note
+    keeper = KeeperPanel(server, state, worker, notify_client)
+    controls.listeners.append(keeper.sync)  # a picked scenario brings its own keeper and wall
+    atlas_panel = AtlasPanel(server, state, worker, notify_client)
+    worker.atlas_panel = atlas_panel
+
+    def after_move() -> None:  # the worker moved the ball (an atlas tap)
+        controls.sync_from_scenario()
+        for sync in controls.listeners:
+            sync()
+
+    worker.on_moved = after_move
+    animator = Animator(state, scene)
+    animator.on_frame.append(framing.follow)  # the follow camera rides with the ball
+    animator.note = keeper.c.shot
+    app = App(server, state, scene, view, panels, controls, air, coaching, worker, animator,
+              guard)
+    app.keeper = keeper
+    app.framing = framing
+    app.atlas_panel = atlas_panel
+    app_ref["app"] = app
+    if squad is not None or join_url is not None:
+        from app.gui.panels.squad import SquadPanel
+
+        app.squad = SquadPanel(server, state, controls, coaching, squad, notify_client,
+                               join_url, worker)
+
+    solve_limit = RateLimit(**SOLVE)
+    app.solve_limit = solve_limit
+
+    def on_solve(event) -> None:
+        if not solve_limit.allow(event.client_id):
+            notify_client(event.client, "Too many solves",
+                          "This screen asked for several solves in a few seconds; wait a moment.")
+        elif not worker.ready.is_set():
+            notify_client(event.client, "Warming up", "The solver is starting; try again.")
+        elif not worker.request_solve():
+            notify_client(event.client, "Already solving",
+                          "A solve is running (perhaps from another screen); wait or press Stop.")
+
+    solve_button.on_click(on_solve)
+    stop_button.on_click(lambda event: worker.request_cancel())
+    scene.target_drag.on_update(lambda handle: controls.on_target_drag(handle))
+
+    position, look_at = camera_pose(DEFAULT_PRESET, scenario)
+    server.initial_camera.position = position
+    server.initial_camera.look_at = look_at
+    server.initial_camera.up = (0.0, 0.0, 1.0)
+
+    # What a screen in the player view, or any but the coach's while he has locked the
+    # situation, may still use; everything else it sends is dropped (app/gui/player_view.py).
+    roles = Roles(server, notify_client)
+    # (Measured kicks' inputs and Add, and the exports; not Clear session nor Calibrate,
+    # which change the coach's session and player. A typed number is its text field.)
+    kicks = [h for name, h in vars(coaching.c).items() if name not in ("clear", "calibrate")]
+    free = [controls.c.play, controls.c.slow, *(getattr(h, "text", h) for h in kicks)]
+    free += [h for h in server.gui._gui_input_handle_from_uuid.values()
+             if isinstance(h, viser.GuiButtonHandle) and h.label in PRESETS]
+    roles.free = {h._impl.uuid for h in free if hasattr(h, "_impl")}
+    roles.install()  # after every panel: it wraps the handlers they registered
+    player_views = PlayerViews(server, state, roles, view, framing, worker, coaching)
+    app.roles = roles
+    app.player_views = player_views
+
+    @server.on_client_connect
+    def _(client: viser.ClientHandle) -> None:
+        framing.attach(client)
+        player_views.attach(client)
+
+    @server.on_client_disconnect
+    def _(client: viser.ClientHandle) -> None:
+        solve_limit.forget(client.client_id)
+        framing.detach(client)
+        player_views.detach(client)
+        # The last screen has gone: nobody is waiting for the solve's result.
+        if not server.get_clients():
+            worker.request_cancel()
+
+    if start:
+        worker.start()
+        animator.start()
+        worker.ready.wait()
+        status.content = "Ready."
+        if solve_at_start and worker.request_solve():
+            # Returned (and the server's address printed) once the kick is there; a
+            # screen that opens sooner sees the solve stream in, as any screen does.
+            deadline = time.monotonic() + START_SOLVE_WAIT_S
+            while time.monotonic() < deadline:
+                with state.lock:
+                    if not state.solving:
+                        break
+                time.sleep(0.05)
+    return app

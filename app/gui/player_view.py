@@ -1,0 +1,538 @@
+"""The player's view for the tablet, and the coach's lock on the situation.
+
+Every screen chooses for itself (viser's per-client GUI, `client.gui`): a coach's
+screen has *Player view (this screen)* and *Lock situation* at the top of its panel;
+a screen in the player view gets its own panel instead (big touch targets, the result
+card and the strike picture large, replay, slow motion and the follow camera, and
+*Add measured kick*), with the shared panel minimised. The choice is kept in the
+browser's local storage, so a tablet that wakes up and reconnects comes back as the
+player's.
+
+What a screen may change is decided on the server, never by `disabled`: `Roles`
+wraps viser's handlers of every message a screen sends about the shared GUI, the
+target's drag handle and taps on the scene. A screen in the player view, or any
+screen but the coach's while the situation is locked, gets only the controls in
+`Roles.free` (camera buttons, replay, slow motion, measured kicks, exports); anything
+else it sends is dropped before any callback runs, the control goes back on that
+screen, and that screen is told why. The lock goes with the coach's screen when it
+disconnects.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import viser
+from viser import _messages
+
+from app.gui.picture import strike_svg
+from app.gui.state import AppState
+from app.web.rate import NOTICES, RateLimit
+from physics.coaching.report import kick_summary
+from physics.coaching.session import check_terms
+from physics.kick import KickError, LaunchTerms
+
+VIEW_KEY = "freekick-view"  # the browser's local storage: "player" or "coach"
+PANEL_WIDTH_PX = 460
+UPRIGHT_PANEL_PX = 340  # an upright tablet keeps more of its width for the scene
+TOUCH_PX = 48  # every touch target on the player's screen (Apple and Google ask 44-48)
+PICTURE_PX = 260
+
+# The player's screen only: large type and large touch targets for everything on it.
+PLAYER_CSS = f"""<style>
+.freekick-player-card {{ font-size: 22px; line-height: 1.45; }}
+button, [role="button"], [role="tab"], .mantine-SegmentedControl-control,
+.mantine-Input-input, input, select, .mantine-Checkbox-body {{
+  min-height: {TOUCH_PX}px !important; }}
+button, [role="button"] {{ min-width: {TOUCH_PX}px !important; font-size: 1.05rem !important; }}
+input[type="checkbox"] {{ min-width: 32px !important; min-height: 32px !important; }}
+[data-dock-collapsed] {{ display: none !important; }}
+</style>"""
+# The last rule hides the shared panel's minimised rail (its tab is 36 px wide, under a
+# touch target's size): the player's screen shows only the player's panel. It is a
+# matter of layout only; the server still refuses what a player screen sends.
+
+SITUATION_MESSAGES = (
+    _messages.GuiUpdateMessage,
+    _messages.TransformControlsUpdateMessage,
+    _messages.TransformControlsDragStartMessage,
+    _messages.TransformControlsDragEndMessage,
+    _messages.ScenePointerMessage,
+    _messages.SceneNodeClickMessage,
+)
+
+
+def upright(client) -> bool:
+    """Whether the client's canvas (as its browser last reported it) is taller than
+    wide."""
+    try:
+        cam = client.camera
+        return bool(cam.update_timestamp) and cam.image_height > cam.image_width
+    except AssertionError:
+        return False
+
+
+class Roles:
+    """Which screens are in the player view, and who holds the lock."""
+
+    def __init__(self, server: viser.ViserServer,
+                 notify_client: Callable[[object, str, str], None]):
+        self.server = server
+        self.notify_client = notify_client
+        self.players: set[int] = set()
+        self.holder: int | None = None  # the coach's screen that locked the situation
+        self.free: set[str] = set()  # uuids of shared controls anyone may use
+        self.refused: list[tuple[int, str]] = []  # (client id, what), the last few
+        self.notices = RateLimit(**NOTICES)
+        self.lock = threading.Lock()
+        self.listeners: list[Callable[[], None]] = []  # the lock or a role changed
+
+    # -- who may
+    def may_change(self, client_id: int) -> bool:
+        with self.lock:
+            if client_id in self.players:
+                return False
+            return self.holder is None or self.holder == client_id
+
+    def why_not(self, client_id: int) -> str:
+        with self.lock:
+            if client_id in self.players:
+                return ("This screen is in the player view: the coach's screen sets the "
+                        "situation.")
+        return "The coach has locked the situation: only the coach's screen changes it."
+
+    def set_player(self, client_id: int, player: bool) -> None:
+        with self.lock:
+            (self.players.add if player else self.players.discard)(client_id)
+        self._changed()
+
+    def take_lock(self, client_id: int) -> bool:
+        with self.lock:
+            if client_id in self.players or self.holder not in (None, client_id):
+                return False
+            self.holder = client_id
+        self._changed()
+        return True
+
+    def release_lock(self, client_id: int) -> None:
+        with self.lock:
+            if self.holder != client_id:
+                return
+            self.holder = None
+        self._changed()
+
+    def forget(self, client_id: int) -> None:
+        with self.lock:
+            self.players.discard(client_id)
+            if self.holder == client_id:
+                self.holder = None
+        self.notices.forget(client_id)
+        self._changed()
+
+    def _changed(self) -> None:
+        for listener in list(self.listeners):
+            listener()
+
+    # -- the guard on what screens send
+    def install(self) -> None:
+        """Wrap viser's handlers (and the GUI guard's) of every message that can change
+        the shared situation: the wrapper drops what this client may not send."""
+        ws = self.server._websock_server
+        for cls in SITUATION_MESSAGES:
+            ws._incoming_handlers[cls] = [self._wrap(h) for h in
+                                          ws._incoming_handlers.get(cls, [])]
+
+    def _wrap(self, handler):
+        if inspect.iscoroutinefunction(handler):
+            async def guarded(client_id, message):
+                if self.allows(client_id, message):
+                    await handler(client_id, message)
+        else:
+            def guarded(client_id, message):
+                if self.allows(client_id, message):
+                    handler(client_id, message)
+        guarded.freekick_guarded = handler
+        return guarded
+
+    def allows(self, client_id: int, message) -> bool:
+        if isinstance(message, _messages.GuiUpdateMessage):
+            handle = self.server.gui._gui_input_handle_from_uuid.get(message.uuid)
+            if handle is None or message.uuid in self.free:
+                return True  # this screen's own controls, or a free one
+            if self.may_change(client_id):
+                return True
+            self._refuse(client_id, getattr(handle, "label", "a control"))
+            client = self.server.get_clients().get(client_id)
+            if client is not None and not isinstance(handle, viser.GuiButtonHandle):
+                # Put the shared value back on the screen that tried to change it.
+                client._websock_connection.queue_message(
+                    _messages.GuiUpdateMessage(handle._impl.uuid, {"value": handle.value}))
+            return False
+        if isinstance(message, (_messages.ScenePointerMessage, _messages.SceneNodeClickMessage)):
+            if getattr(message, "owner", "") not in ("", None):
+                return True  # a tap on this screen's own scene nodes
+            if self.may_change(client_id):
+                return True
+            self._refuse(client_id, "a tap on the scene")
+            return False
+        # The target's drag handle.
+        if getattr(message, "owner", "") not in ("", None) or self.may_change(client_id):
+            return True
+        if isinstance(message, _messages.TransformControlsUpdateMessage):
+            self._refuse(client_id, "the target's handle")
+            handle = self.server.scene._handle_from_transform_controls_name.get(message.name)
+            client = self.server.get_clients().get(client_id)
+            if handle is not None and client is not None:
+                msg = _messages.SetPositionMessage(message.name,
+                                                   tuple(float(v) for v in handle.position))
+                client._websock_connection.queue_message(msg)
+        return False
+
+    def _refuse(self, client_id: int, what: str) -> None:
+        self.refused = [*self.refused[-19:], (client_id, str(what)[:80])]
+        client = self.server.get_clients().get(client_id)
+        if client is not None and self.notices.allow(client_id):
+            self.notify_client(client, "Not on this screen", self.why_not(client_id))
+
+
+@dataclass
+class PlayerControls:
+    """One player screen's own panel."""
+
+    panel: object  # viser PanelHandle
+    status: viser.GuiMarkdownHandle
+    card: viser.GuiMarkdownHandle
+    picture: viser.GuiHtmlHandle
+    replay: viser.GuiButtonHandle
+    slow: viser.GuiButtonGroupHandle
+    follow: viser.GuiButtonHandle
+    behind: viser.GuiButtonHandle
+    speed: viser.GuiNumberHandle
+    launch: viser.GuiNumberHandle
+    aim: viser.GuiNumberHandle
+    aim_side: viser.GuiButtonGroupHandle
+    spin: viser.GuiNumberHandle
+    curl: viser.GuiButtonGroupHandle
+    add: viser.GuiButtonHandle
+    coach_view: viser.GuiButtonHandle
+    extras: list
+
+
+@dataclass
+class CoachControls:
+    """One coach screen's own controls, at the top of the shared panel."""
+
+    player_view: viser.GuiButtonHandle
+    lock: viser.GuiCheckboxHandle
+    status: viser.GuiMarkdownHandle
+
+
+SLOW = {"Normal": 1.0, "1/2": 0.5, "1/4": 0.25, "1/10": 0.1}
+CURL = {"Curls left": 90.0, "Backspin": 0.0, "Curls right": -90.0}
+
+
+class PlayerViews:
+    """Builds each screen's own controls on connect (and again on every reconnect:
+    viser's per-client GUI goes with the connection)."""
+
+    def __init__(self, server: viser.ViserServer, state: AppState, roles: Roles,
+                 view, framing, worker, coaching=None):
+        self.server = server
+        self.state = state
+        self.roles = roles
+        self.view = view  # app.gui.view.View: its card_listeners feed the player's card
+        self.framing = framing
+        self.worker = worker
+        self.coaching = coaching  # app.gui.panels.coaching.CoachingPanel: rate limit, recorder
+        self.players: dict[int, PlayerControls] = {}
+        self.coaches: dict[int, CoachControls] = {}
+        self.lock = threading.Lock()
+        self.card = getattr(view, "card", "") or "Press **Solve** on the coach's screen."
+        view.card_listeners.append(self.on_card)
+        roles.listeners.append(self.refresh_status)
+
+    # -- connections
+    def attach(self, client) -> None:
+        """A new screen: the coach's controls, or the player's panel if this browser
+        chose the player view before."""
+        try:
+            stored = client.local_storage.get_item(VIEW_KEY, timeout=2.0)
+        except (RuntimeError, TimeoutError, AttributeError):
+            stored = None
+        if client.client_id not in self.server.get_clients():
+            return  # gone while its browser was asked
+        if stored == "player":
+            self.to_player(client)
+        else:
+            self.to_coach(client)
+
+    def detach(self, client) -> None:
+        with self.lock:
+            self.players.pop(client.client_id, None)
+            self.coaches.pop(client.client_id, None)
+        self.roles.forget(client.client_id)
+
+    # -- the coach's screen
+    def _set_role(self, client, player: bool) -> None:
+        """Take down this screen's player panel (if any) and give it its new role."""
+        with self.lock:
+            old = self.players.pop(client.client_id, None)
+        if old is not None:
+            old.panel.remove()
+            for handle in old.extras:
+                handle.remove()
+        self.roles.set_player(client.client_id, player)
+        sc = self.framing.screen(client)
+        if sc is not None:
+            sc.player = player
+
+    def to_coach(self, client) -> None:
+        self._set_role(client, False)
+        client.gui.main_panel.expand()
+        gui = client.gui
+        player_view = gui.add_button("Player view (this screen)", icon=viser.Icon.DEVICE_TABLET,
+                                     order=-100.0,
+                                     hint="this screen becomes the player's: big buttons, "
+                                          "the result, replay; it cannot change the situation")
+        lock = gui.add_checkbox("Lock situation", self.roles.holder == client.client_id,
+                                order=-99.0, hint="only this screen may change the situation")
+        status = gui.add_markdown("", order=-98.0)
+        c = CoachControls(player_view, lock, status)
+        # Callbacks first, then the screen is listed: a screen listed as a coach's can
+        # already lock (a fast screen's first click was dropped the other way round).
+        player_view.on_click(lambda event: self.choose_player(event.client))
+        lock.on_update(lambda event: self.on_lock(event.client, c))
+        with self.lock:
+            self.coaches[client.client_id] = c
+        client.local_storage.set_item(VIEW_KEY, "coach")
+        self.refresh_status()
+
+    def on_lock(self, client, c: CoachControls) -> None:
+        if client is None:
+            return
+        value = c.lock.value
+        if not isinstance(value, bool):
+            c.lock.value = self.roles.holder == client.client_id
+            return
+        if value:
+            if not self.roles.take_lock(client.client_id):
+                c.lock.value = False
+                client.add_notification("Locked elsewhere", self.roles.why_not(client.client_id),
+                                        auto_close_seconds=6.0, color="red")
+        else:
+            self.roles.release_lock(client.client_id)
+
+    def choose_player(self, client) -> None:
+        if client is None:
+            return
+        with self.lock:
+            c = self.coaches.pop(client.client_id, None)
+        if c is not None:
+            self.roles.release_lock(client.client_id)
+            for handle in (c.player_view, c.lock, c.status):
+                handle.remove()
+        self.to_player(client)
+
+    def refresh_status(self) -> None:
+        holder = self.roles.holder
+        with self.lock:
+            coaches = list(self.coaches.items())
+            players = list(self.players.values())
+        n_players = len(self.roles.players)
+        for cid, c in coaches:
+            if holder is None:
+                text = "The situation is open: every coach screen may change it."
+            elif holder == cid:
+                text = "**Locked**: only this screen changes the situation."
+            else:
+                text = "**Locked** by the coach's screen: this one only watches."
+            if n_players:
+                text += f" {n_players} player screen{'s' if n_players > 1 else ''} watching."
+            c.status.content = text
+            if c.lock.value != (holder == cid):
+                c.lock.value = holder == cid
+        for p in players:
+            p.status.content = self.player_status()
+
+    def player_status(self) -> str:
+        locked = " The coach has locked it." if self.roles.holder is not None else ""
+        return f"**Player view.** The coach's screen sets the situation.{locked}"
+
+    # -- the player's screen
+    def to_player(self, client) -> None:
+        self._set_role(client, True)
+        gui = client.gui
+        panel = gui.add_panel()
+        with panel.add_tab("Player", viser.Icon.BALL_FOOTBALL):
+            style = gui.add_html(PLAYER_CSS)
+            status = gui.add_markdown(self.player_status())
+            card = gui.add_html(self.card_html(self.card))
+            picture = gui.add_html(self.picture_html())
+            replay = gui.add_button("Replay", icon=viser.Icon.PLAYER_PLAY)
+            slow = gui.add_button_group("Slow motion", list(SLOW))
+            follow = gui.add_button("Follow the ball", icon=viser.Icon.VIDEO)
+            behind = gui.add_button("Behind the ball", icon=viser.Icon.CAMERA)
+            with gui.add_folder("Add measured kick"):
+                speed = gui.add_number("Ball speed (km/h)", 95.0, min=20.0, max=160.0, step=1.0)
+                launch = gui.add_number("Launch (degrees)", 15.0, min=-5.0, max=45.0, step=0.5)
+                aim = gui.add_number("Aim (degrees off the target)", 0.0, min=0.0, max=30.0,
+                                     step=0.5)
+                aim_side = gui.add_button_group("Aim to the", ["left", "right"])
+                spin = gui.add_number("Spin (rpm)", 500.0, min=0.0, max=1500.0, step=10.0)
+                curl = gui.add_button_group("Spin", list(CURL))
+                add = gui.add_button("Add measured kick", icon=viser.Icon.PLUS)
+            coach_view = gui.add_button("Coach view (this screen)")
+        panel.dock_right()
+        panel.set_width(PANEL_WIDTH_PX if not upright(client) else UPRIGHT_PANEL_PX)
+        client.gui.main_panel.minimize()
+        p = PlayerControls(panel, status, card, picture, replay, slow, follow, behind, speed,
+                           launch, aim, aim_side, spin, curl, add, coach_view, [style])
+        p.aim_side.value = "left"
+        p.curl.value = "Curls left"
+        replay.on_click(lambda event: self.on_replay())
+        slow.on_click(lambda event: self.on_slow(p))
+        follow.on_click(lambda event: self.on_follow(event.client))
+        behind.on_click(lambda event: self.framing.set_preset("Behind the ball", event.client))
+        add.on_click(lambda event: self.on_add(event.client, p))
+        coach_view.on_click(lambda event: self.choose_coach(event.client))
+        with self.lock:  # listed once its buttons answer (as for the coach's controls)
+            self.players[client.client_id] = p
+        client.local_storage.set_item(VIEW_KEY, "player")
+        self.refresh_status()
+
+    def choose_coach(self, client) -> None:
+        if client is not None:
+            self.to_coach(client)
+
+    def card_html(self, markdown: str) -> str:
+        """The card in the player's large type: an HTML block (viser's markdown takes
+        no class to size it), from the card's few markdown forms."""
+        return f'<div class="freekick-player-card">{markdown_to_html(markdown)}</div>'
+
+    def picture_html(self) -> str:
+        with self.state.lock:
+            s = self.state.scenario
+            flight = self.state.best
+        if flight is None:
+            return ""
+        strike = kick_summary(s, flight)["strike"]
+        return ('<div style="display:flex;justify-content:center">'
+                + strike_svg(strike["left_cm"] / 100, strike["up_cm"] / 100, s.ball_radius_m,
+                             size_px=PICTURE_PX) + "</div>")
+
+    def on_card(self, markdown: str) -> None:
+        """The result card changed (the worker's thread): every player screen's."""
+        self.card = markdown
+        with self.lock:
+            players = list(self.players.values())
+        if not players:
+            return
+        card = self.card_html(markdown)
+        picture = self.picture_html()
+        with self.server.atomic():
+            for p in players:
+                p.card.content = card
+                p.picture.content = picture
+
+    def on_replay(self) -> None:
+        with self.state.lock:
+            self.state.playing = True
+            self.state.show(self.state.display)  # a new serial: the animator starts over
+
+    def on_slow(self, p: PlayerControls) -> None:
+        speed = SLOW.get(p.slow.value)
+        if speed is None:
+            return
+        with self.state.lock:
+            self.state.slow_motion = speed
+
+    def on_follow(self, client) -> None:
+        with self.state.lock:
+            if self.state.slow_motion >= 1.0:
+                self.state.slow_motion = 0.25  # the follow camera is for slow motion
+            self.state.playing = True
+            self.state.show(self.state.display)
+        self.framing.set_preset("Follow the ball", client)
+
+    def on_add(self, client, p: PlayerControls) -> None:
+        if client is None:
+            return
+        limit = getattr(self.coaching, "busy_limit", None)
+        if limit is not None and not limit.allow(client.client_id):
+            client.add_notification("Too many taps", "Wait a moment.", auto_close_seconds=4.0)
+            return
+        try:
+            terms = self.measured_terms(p)
+        except (KickError, TypeError, ValueError) as exc:
+            client.add_notification("Not a kick", str(exc), auto_close_seconds=6.0,
+                                    color="red")
+            return
+        # The coach's panel's own path: the same checks against the picked player.
+        why = self.coaching.add_measured(terms, client)
+        if why is not None:
+            client.add_notification("Not added", why, auto_close_seconds=6.0, color="red")
+            return
+        client.add_notification("Kick added", f"{p.speed.value:.0f} km/h",
+                                auto_close_seconds=3.0)
+
+    def measured_terms(self, p: PlayerControls) -> LaunchTerms:
+        values = (p.speed.value, p.launch.value, p.aim.value, p.spin.value)
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                   and math.isfinite(v) for v in values):
+            raise ValueError("the kick must be numbers")
+        if not 20.0 <= p.speed.value <= 160.0:
+            raise ValueError("ball speed must lie in 20-160 km/h")
+        if not -5.0 <= p.launch.value <= 45.0:
+            raise ValueError("launch must lie in -5 to 45 degrees")
+        if not 0.0 <= p.aim.value <= 30.0:
+            raise ValueError("aim must lie within 30 degrees of the target")
+        if not 0.0 <= p.spin.value <= 1500.0:
+            raise ValueError("spin must lie in 0-1500 rpm")
+        side = {"left": 1.0, "right": -1.0}.get(p.aim_side.value)
+        tilt = CURL.get(p.curl.value)
+        if side is None or tilt is None:
+            raise ValueError("pick left or right, and the spin")
+        terms = LaunchTerms(speed_mps=p.speed.value / 3.6, launch_deg=float(p.launch.value),
+                            azimuth_deg=side * float(p.aim.value),  # + is left
+                            spin_rpm=float(p.spin.value), axis_tilt_deg=tilt)
+        check_terms(terms)
+        return terms
+
+
+def markdown_to_html(text: str) -> str:
+    """The few markdown forms the result card uses (### headings, - lists, **bold**,
+    paragraphs) as HTML; anything else is kept as escaped text. Raw HTML the card
+    carries (its greyed block) passes through."""
+    import html
+    import re
+
+    def inline(s: str) -> str:
+        if s.lstrip().startswith("<"):
+            return s
+        s = html.escape(s, quote=False)
+        return re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", s)
+
+    out, in_list = [], False
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped.startswith("- "):
+            if not in_list:
+                out.append("<ul>")
+                in_list = True
+            out.append(f"<li>{inline(stripped[2:])}</li>")
+            continue
+        if in_list:
+            out.append("</ul>")
+            in_list = False
+        if stripped.startswith("#"):
+            level = min(len(stripped) - len(stripped.lstrip("#")), 4)
+            out.append(f"<h{level}>{inline(stripped.lstrip('#').strip())}</h{level}>")
+        elif stripped:
+            out.append(f"<p>{inline(stripped)}</p>")
+    if in_list:
+        out.append("</ul>")
+    return "\n".join(out)

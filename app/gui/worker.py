@@ -1,0 +1,515 @@
+"""The one worker thread: it owns the solver and every parallel numba kernel,
+and writes the scene's geometry, flights and solver panels.
+
+GUI callbacks never do this work; they change the state and call `signal`.
+Signals are coalesced flags, so a burst of slider events costs one update.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+from collections.abc import Callable
+
+from app.gui.state import AppState, WallLayout
+from physics.chance import evaluate
+from physics.coaching.session import Session, fly_session
+from physics.flight import simulate
+from physics.kick import from_launch_terms
+from physics.solvers import Progress, SolverError, budget_for, solve
+
+ROBUSTNESS_COPIES = 2000
+
+# No solve from a screen runs longer than this, whatever Generations says.
+SOLVE_TIME_LIMIT_S = 300.0
+PUBLISH_PERIOD_S = 1.0 / 30.0  # viser sends at about 60 Hz; 30 Hz is smooth and cheap
+# A moved target, wall or ball is solved once the screens have been quiet this long
+# (a dragged slider sends about 60 updates a second; its release is the last one).
+RESOLVE_QUIET_S = 0.3
+
+
+class Worker(threading.Thread):
+    def __init__(self, state: AppState, view, notify: Callable[[str, str], None]):
+        super().__init__(name="freekick-worker", daemon=True)
+        self.state = state
+        self.view = view  # app.gui.view.View: scene + panels
+        self.notify = notify
+        self._cond = threading.Condition()
+        self._flags: set[str] = set()
+        self._stopped = False
+        self.cancel = threading.Event()
+        self.ready = threading.Event()
+        self.publishes = 0
+        self._last_publish = 0.0
+        self.last_result = None
+        self.comparison_note = None  # the Air panel's markdown, set by the app
+        self.session_note = None  # the Measured kicks panel's markdown, set by the app
+        self.atlas_panel = None  # app.gui.panels.atlas.AtlasPanel, set by the app
+        self.solved_listeners: list[Callable[[], None]] = []  # called after each solve
+        # Called with (fit, problem, client) when a ball calibration ends (app/gui/panels/air.py).
+        self.ball_listeners: list[Callable[[object, str | None, object], None]] = []
+        self._ball_fit_client = None  # the screen that asked for the calibration
+        self.on_moved = None  # called after the worker itself moved the ball (atlas taps)
+        self.resolve_on_release = True  # a moved situation solves itself (Target & wall)
+        self._resolve_due: float | None = None  # perf_counter time of a solve on release
+        self.resolves = 0  # solves started on release (tests, benchmarks)
+        self._solve_version = -1  # the situation the last solve started on
+        self.demo_item = None  # app.gui.demo.Item the demo asked to show next
+        self.demo_shown = threading.Event()  # set when that item is on screen
+        self.demo_note = None  # the Demo's markdown, set by the controls
+        self._demo_solve = False  # the solve running is the demo's (not saved)
+        self._video_job: Callable[[], None] | None = None  # app/gui/panels/video.py's next job
+
+    # -- called from any thread
+    def signal(self, what: str) -> None:
+        """'scenario', 'manual', 'compare', 'session', 'robustness' or 'solve'."""
+        with self._cond:
+            self._flags.add(what)
+            self._cond.notify()
+
+    def request_solve(self) -> bool:
+        """Start a solve unless one runs (the button's `disabled` is only shown in the
+        browser, so the server refuses a second click itself)."""
+        with self.state.lock:
+            if self.state.solving:
+                return False
+            self.state.solving = True
+        self.cancel.clear()
+        self.signal("solve")
+        return True
+
+    def resolve_soon(self) -> None:
+        """The situation moved: solve it once the screens are quiet (a burst of slider
+        updates is one solve). A solve running meanwhile goes stale and restarts itself."""
+        if not self.resolve_on_release:
+            return
+        with self._cond:
+            self._resolve_due = time.perf_counter() + RESOLVE_QUIET_S
+            self.view.pending = True
+            self._cond.notify()
+
+    def _resolve_if_due(self) -> None:
+        with self._cond:  # taken and cleared at once: a change meanwhile re-arms it
+            due = self._resolve_due
+            if due is None or time.perf_counter() < due:
+                return
+            self._resolve_due = None
+            self.view.pending = False
+        if not self.ready.is_set():
+            return
+        with self.state.lock:
+            if self.state.version == self._solve_version:
+                return  # a solve already started on this situation (a stale restart)
+        if self.request_solve():
+            self.resolves += 1
+
+    def calibrate_ball(self, client) -> None:
+        """Fit the ball to the session's observed kicks (on this thread: it flies batches
+        on the parallel kernels, which one thread at a time may call)."""
+        with self._cond:
+            self._ball_fit_client = client
+        self.signal("calibrate_ball")
+
+    def run_video(self, job: Callable[[], None]) -> None:
+        """Decode or measure a clip (Measured kicks > From video) on this thread: never
+        on a screen's callback. A newer job replaces one not yet started."""
+        with self._cond:
+            self._video_job = job
+        self.signal("video")
+
+    def do_video(self) -> None:
+        with self._cond:
+            job, self._video_job = self._video_job, None
+        if job is not None:
+            job()
+
+    def request_cancel(self) -> None:
+        self.cancel.set()
+
+    def stop(self) -> None:
+        self.cancel.set()
+        with self._cond:
+            self._stopped = True
+            self._cond.notify()
+
+    # -- the worker thread
+    def run(self) -> None:
+        self.warm_up()
+        self.ready.set()
+        while True:
+            with self._cond:
+                while not self._flags and not self._stopped:
+                    if self._resolve_due is None:
+                        self._cond.wait()
+                        continue
+                    wait = self._resolve_due - time.perf_counter()
+                    if wait <= 0:
+                        break
+                    self._cond.wait(wait)
+                if self._stopped:
+                    return
+                flags, self._flags = self._flags, set()
+            if not flags:  # quiet long enough: solve the moved situation (outside the
+                self._resolve_if_due()  # condition: request_solve takes the state's lock)
+                continue
+            for what in ("scenario", "manual", "compare", "session", "robustness",
+                         "calibrate_ball", "video", "solve", "atlas_pick", "atlas", "demo"):
+                if what in flags:
+                    try:
+                        getattr(self, f"do_{what}")()
+                    except Exception as exc:  # the app must keep working
+                        traceback.print_exc()
+                        self.notify("Something went wrong", f"{type(exc).__name__}: {exc}")
+                        self.finish_solve()
+            self._resolve_if_due()
+
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) every kernel before a user waits."""
+        s = self.state.scenario
+        for method in ("default", "paper"):
+            solve(s, method, seed=0, generations=3)
+        simulate(s, solve(s, "default", seed=0, generations=2).kick)
+
+    def do_scenario(self) -> None:
+        with self.state.lock:
+            s = self.state.scenario
+        self.view.show_scenario(s)
+        self.fly_manual()
+        self.do_compare()
+        self.do_session()
+
+    def do_robustness(self) -> None:
+        """The best kick's chance of scoring under the picked player's scatter."""
+        with self.state.lock:
+            s = self.state.solve_scenario()
+            player = self.state.player
+            best = self.state.best
+            seed = self.state.seed
+            version = self.state.version
+        if player is None or best is None:
+            with self.state.lock:
+                self.state.robustness = None
+            self.view.show_robustness(None, None, player)
+            return
+        r = evaluate(s, best.kick, player.scatter, n=ROBUSTNESS_COPIES, seed=seed)
+        with self.state.lock:
+            if self.state.version != version:
+                return
+            self.state.robustness = r
+            needle = self.state.needle_robustness
+        self.view.show_robustness(r, needle, player)
+
+    def do_session(self) -> None:
+        """Fly the measured kicks and compare each with the best kick."""
+        with self.state.lock:
+            s = self.state.scenario
+            kicks = list(self.state.measured)
+            errors = list(self.state.session_errors)
+            best = self.state.best
+        flown = fly_session(s, Session(kicks, errors), best.kick if best is not None else None)
+        # Drawn before it is stored, so whoever sees the new state.flown (an export, a test)
+        # also finds the panel already saying it.
+        self.view.show_session(flown, errors, self.session_note)
+        with self.state.lock:
+            self.state.flown = flown
+
+    def do_manual(self) -> None:
+        if self.fly_manual():
+            self.do_compare()
+
+    def fly_manual(self) -> bool:
+        """Fly and show the what-if kick; whether there is one."""
+        with self.state.lock:
+            terms = self.state.manual
+            s = self.state.scenario
+        if terms is None:
+            self.view.show_manual(None)
+            return False
+        flight = simulate(s, from_launch_terms(terms, s.ball_position_m, s.target_m))
+        self.view.show_manual(flight, s)
+        self.state.show(flight)
+        return True
+
+    def do_compare(self) -> None:
+        """Overlay the shown kick flown with the other aerodynamic model."""
+        with self.state.lock:
+            s = self.state.scenario
+            flight = self.state.display
+            on = self.state.compare_models
+        if not on or flight is None:
+            self.view.show_comparison(None, self.comparison_note, "" if not on else
+                                      "Solve, or fly a what-if kick, to compare the models.")
+            return
+        other_model = "paper" if s.aero != "paper" else "measured"
+        other = simulate(s.replace(aero=other_model), flight.kick)
+        self.view.show_comparison(other, self.comparison_note,
+                                  comparison_text(s.aero, flight, other_model, other))
+
+    def do_solve(self) -> None:
+        """One solve, whatever the objective: the pipeline of physics/solvers streams
+        the best kick so far (for the forgiving objective, the needle stage first)."""
+        with self.state.lock:
+            objective = self.state.objective
+            player = self.state.player
+            s = self.state.solve_scenario() if objective == "forgiving" else self.state.scenario
+            version = self.state.version
+            self._solve_version = version
+            method, seed, gens = self.state.method, self.state.seed, self.state.generations
+            bounds = None if objective == "forgiving" else self.state.search_bounds()
+            self.state.history = []
+            self.state.needle_robustness = None
+        if objective == "forgiving" and player is None:
+            self.notify("Pick a player", "The forgiving objective needs a player profile "
+                        "(Ball & scenario > Player): whose scatter should the kick forgive?")
+            self.finish_solve()
+            return
+        self.view.set_solving(True)
+        self._last_publish = 0.0
+        stage = ["needle"]
+
+        def due() -> bool:
+            return time.perf_counter() - self._last_publish >= PUBLISH_PERIOD_S
+
+        def on_progress(p: Progress) -> None:
+            if self.state.version != version:
+                self.cancel.set()  # the situation changed: this solve is stale
+                return
+            with self.state.lock:
+                if p.stage != stage[0]:  # a new stage plots its own curve
+                    stage[0] = p.stage
+                    self.state.history = []
+                if p.best_score is None:
+                    self.state.history.append((p.generation, p.best_cost,
+                                               p.population_mean_cost))
+                else:  # forgiving: the share of copies that miss
+                    self.state.history.append((p.generation, max(1.0 - p.best_score, 1e-6),
+                                               float("nan")))
+                history = list(self.state.history)
+            if p.trajectory is not None:
+                self._last_publish = time.perf_counter()
+                self.publishes += 1
+                self.view.show_progress(p, history, s)
+
+        try:
+            result = solve(s, method, seed=seed,
+                           budget=budget_for(s, method, gens, seconds=SOLVE_TIME_LIMIT_S),
+                           objective=objective, player=player if objective == "forgiving"
+                           else None, bounds=bounds, callback=on_progress,
+                           want_trajectory=due, cancel=self.cancel)
+        except SolverError as exc:
+            self.notify("Cannot solve", str(exc))
+            result = None
+        # A stopped forgiving solve has no forgiving kick to show; a stopped needle
+        # solve shows its best kick so far.
+        stopped = result is not None and "cancelled" in result.stop_reasons
+        if self.ended_without_result(result is None or (objective == "forgiving" and stopped),
+                                     version):
+            return
+        self.last_result = result
+        with self.state.lock:
+            self.state.best = result.flight
+            self.state.needle_robustness = result.needle_robustness
+        self.view.show_result(s, result, list(self.state.history), method)
+        self.state.show(result.flight)
+        self.do_compare()
+        self.do_robustness()
+        self.do_session()
+        for listener in ([] if self._demo_solve else self.solved_listeners):
+            # e.g. the squad database's recorder (a demo's live solve is not a session's)
+            try:
+                listener()
+            except Exception as exc:  # a listener must not stop the app's solves
+                print(f"freekick: after a solve: {type(exc).__name__}: {exc}", flush=True)
+        self.finish_solve()
+
+    def do_atlas(self) -> None:
+        """One block of the atlas being computed, then the layer redrawn; the next
+        block is queued behind whatever else the screens asked for meanwhile."""
+        from physics.coaching.atlas import solve_block
+
+        with self.state.lock:
+            job = self.state.atlas
+            block = job.todo.pop(0) if job is not None and job.todo else None
+        if job is None:
+            self.view.show_atlas(None, 1.0)
+            return
+        if block is not None:
+            rows = solve_block(job.base, job.player, block, job.settings.seed)
+            with self.state.lock:
+                if self.state.atlas is not job or job.cancelled:
+                    return  # stopped or replaced while this block ran
+                job.rows.extend(rows)
+                more = bool(job.todo)
+            if more:
+                self.signal("atlas")
+        panel = self.atlas_panel
+        shown = panel is None or panel.show.value is True
+        self.view.show_atlas(job.rows if shown else None, job.settings.spacing_m)
+        if panel is not None:
+            panel.progress(job)
+
+    def do_atlas_pick(self) -> None:
+        """A tapped atlas spot: the ball goes there (standard wall, the keeper's usual
+        set-up) and its most forgiving kick is shown."""
+        from physics.kick import Kick, KickError
+        from physics.realism.league import set_piece
+
+        with self.state.lock:
+            row, self.state.atlas_pick = self.state.atlas_pick, None
+            base = self.state.scenario
+        if row is None:
+            return
+        try:
+            s = set_piece(base, (row["x_m"], row["y_m"]))  # as the atlas set it
+            kick = Kick.from_genes(row["kick"])
+        except (ValueError, KeyError, TypeError, KickError) as exc:
+            self.notify("Cannot take the kick from there", str(exc)[:200])
+            return
+        with self.state.lock:
+            self.state.set_scenario(s)
+            self.state.wall_layout = WallLayout.from_scenario(s)
+        self.view.show_scenario(s)
+        flight = simulate(s, kick)
+        with self.state.lock:
+            self.state.best = flight
+        self.view.show_atlas_kick(s, flight, row)
+        self.state.show(flight)
+        if self.on_moved is not None:
+            self.on_moved()  # the panels' sliders follow the ball
+        self.do_robustness()
+
+    def show_demo(self, item) -> None:
+        """The demo's next item (app/gui/demo.py), for the worker: it alone solves."""
+        with self.state.lock:
+            self.demo_item = item
+        self.signal("demo")
+
+    def do_demo(self) -> None:
+        """A famous kick reconstructed and shown, or a live solve streamed, as the
+        demo asked; `demo_shown` is set once it is on screen."""
+        from app.gui.demo import famous_note, reconstruct
+        from physics.scenario import load
+        from physics.setpiece import free_kick_from
+
+        with self.state.lock:
+            item, self.demo_item = self.demo_item, None
+            busy = self.state.solving
+        if item is None:
+            return
+        if busy:  # a screen's solve is queued: the demo's turn comes after it
+            self.show_demo(item)
+            return
+        if item.kind == "restore":  # the demo stopped: the coach's situation again
+            s = item.scenario
+            with self.state.lock:
+                self.state.set_scenario(s)
+                self.state.wall_layout = WallLayout.from_scenario(s)
+            self.view.show_scenario(s)
+            if self.demo_note is not None:
+                self.demo_note.content = "Demo stopped: back to your situation."
+            if self.on_moved is not None:
+                self.on_moved()
+            self.demo_shown.set()
+            return
+        base = load("default")
+        if item.kind == "famous":
+            self.cancel.clear()
+            s, result = reconstruct(base, item.famous, cancel=self.cancel)
+            with self.state.lock:
+                self.state.set_scenario(s)
+                self.state.wall_layout = WallLayout.from_scenario(s)
+                self.state.best = result.flight
+            self.view.show_scenario(s)
+            self.view.show_result(s, result, [], "default",
+                                  source=f"{item.famous.title} (reconstructed)")
+            self.state.show(result.flight)
+            note = famous_note(item.famous)
+        else:
+            s = free_kick_from(base, item.spot).replace(name="demo")
+            with self.state.lock:
+                self.state.set_scenario(s)
+                self.state.wall_layout = WallLayout.from_scenario(s)
+            self.view.show_scenario(s)
+            x, y = item.spot
+            where = "central" if abs(y) < 1 else f"{abs(y):.0f} m {'right' if y > 0 else 'left'}"
+            note = (f"**Demo: a live solve**, {x:.0f} m out, {where}: the solver finds the kick "
+                    "over the wall and past the keeper while you watch.")
+        if self.demo_note is not None:
+            self.demo_note.content = note
+        if self.on_moved is not None:
+            self.on_moved()  # the sliders follow the ball
+        if item.kind == "live":
+            with self.state.lock:
+                if self.state.solving:
+                    self.show_demo(item)
+                    return
+                self.state.solving = True
+            self.cancel.clear()
+            self._demo_solve = True
+            try:
+                self.do_solve()
+            finally:
+                self._demo_solve = False
+        self.demo_shown.set()
+
+    def ended_without_result(self, no_result: bool, version: int) -> bool:
+        """Wind up a solve that has nothing to show: cancelled, failed, or stale. A stale
+        one (the target, wall or ball moved mid-solve) drops its kick and solves the new
+        situation at once."""
+        with self.state.lock:
+            stale = self.state.version != version
+        if not (no_result or stale):
+            return False
+        if stale:
+            # Still solving, for the new situation: the card says so (never "Press
+            # Solve" while a solve runs), the last flight stays as a ghost.
+            self.view.clear_result()
+            self.cancel.clear()
+            self.signal("solve")  # state.solving stays set: no other screen's click in
+            return True
+        self.finish_solve()
+        return True
+
+    def finish_solve(self) -> None:
+        """Panels first, then the flag: whoever sees `solving` false sees the panels idle."""
+        self.view.set_solving(False)
+        with self.state.lock:
+            self.state.solving = False
+
+
+    def do_calibrate_ball(self) -> None:
+        """physics.coaching.ball_fit on the session; a fitted ball becomes the scenario's, for
+        every screen, and the situation is solved again with it."""
+        from physics.coaching.ball_fit import BallFitError, fit_ball
+
+        with self._cond:
+            client, self._ball_fit_client = self._ball_fit_client, None
+        with self.state.lock:
+            s = self.state.scenario
+            kicks = list(self.state.measured)
+        base = s.ball_type.name.split(" (calibrated")[0]
+        seen = sum(k.observed is not None for k in kicks)
+        try:
+            fit = fit_ball(s, kicks, name=f"{base} (calibrated, {seen} kicks)")
+        except BallFitError as exc:
+            for listener in self.ball_listeners:
+                listener(None, str(exc), client)
+            return
+        with self.state.lock:
+            self.state.set_scenario(self.state.scenario.replace(ball_type=fit.ball))
+        for listener in self.ball_listeners:
+            listener(fit, None, client)
+        self.resolve_soon()  # the kick for the club's own ball
+        self.do_scenario()
+
+def comparison_text(model: str, flight, other_model: str, other) -> str:
+    """How the same kick ends under the other model (orange line)."""
+    d = other.end_m - flight.end_m
+    return (
+        f"**{other_model}** model (orange): {other.outcome}, ends "
+        f"{abs(d[1]):.2f} m further to the kicker's {'right' if d[1] > 0 else 'left'}, "
+        f"{abs(d[2]):.2f} m {'higher' if d[2] > 0 else 'lower'} and "
+        f"{abs(d[0]):.2f} m {'shorter' if d[0] > 0 else 'longer'} than with **{model}** "
+        f"({flight.outcome}); flight {other.t_s:.2f} s against {flight.t_s:.2f} s."
+    )

@@ -1,0 +1,425 @@
+"""What a client sends is checked on the server before viser applies it. viser
+enforces `disabled`, slider bounds and dropdown options in the browser only, and
+casts a value with the control's type (a string for a number is a traceback in the
+server log, "nan" a NaN). This guard runs first on every GUI update and on every
+file transfer: a value of the wrong type, not finite, out of the control's bounds
+or not among its options is refused, the control goes back on that client's
+screen, and that client is told; a client flooding updates is slowed down; an
+upload larger than the limit is dropped before it is buffered.
+
+viser has no public hook for this, so the guard sits at the head of the handler
+list of its websocket server (viser is pinned at 1.1.1; tests/test_hardening.py
+fails if these internals move)."""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+from collections.abc import Callable
+
+import viser
+from viser import _messages
+
+from app.web.rate import GUI_UPDATES, NOTICES, RateLimit
+
+MAX_TEXT_CHARS = 1000
+MAX_UPLOAD_BYTES = 1_000_000  # physics.coaching.session.MAX_CSV_BYTES: a session of 1000 kicks
+MAX_UPLOADS_IN_FLIGHT = 2  # per client
+MAX_PARTS = 10_000  # the browser sends parts of about 512 kB
+
+
+def value_problem(handle, value) -> str | None:
+    """Why a client's value for this control is refused, or None."""
+    if isinstance(handle, viser.GuiButtonHandle):
+        return None if isinstance(value, bool) else "a button is pressed or not"
+    if isinstance(handle, viser.GuiCheckboxHandle):
+        return None if isinstance(value, bool) else "must be on or off"
+    if isinstance(handle, viser.GuiDropdownHandle):
+        if isinstance(value, str) and value in handle.options:
+            return None
+        return "is not one of its choices"
+    if isinstance(handle, (viser.GuiSliderHandle, viser.GuiNumberHandle)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return "must be a number"
+        try:
+            finite = math.isfinite(value)
+        except OverflowError:  # an integer beyond any float
+            finite = False
+        if not finite:
+            return "must be a finite number"
+        if isinstance(handle.value, int) and value != int(value):
+            return "must be a whole number"
+        lo, hi = handle.min, handle.max
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            return f"must lie in {lo:g}-{hi:g}"
+        return None
+    if isinstance(handle, viser.GuiTextHandle):
+        if not isinstance(value, str) or len(value) > MAX_TEXT_CHARS:
+            return f"must be text of at most {MAX_TEXT_CHARS} characters"
+        return None
+    return "cannot be set from a screen"  # progress bars, upload buttons (files come apart)
+
+
+class OneLineHandlerErrors(logging.Filter):
+    """A client that sends what viser cannot decode (not msgpack, an unknown message,
+    a text frame) is disconnected by websockets, which logs the decoder's traceback;
+    one line names the client's fault instead."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.getMessage() == "connection handler failed" and record.exc_info:
+            exc = record.exc_info[1]
+            record.msg = ("freekick: a client sent a message the server cannot read "
+                          f"({type(exc).__name__}: {str(exc)[:120]}); it was disconnected")
+            record.args = ()
+            record.exc_info = None
+            record.exc_text = None
+        return True
+
+
+_ONE_LINE = OneLineHandlerErrors()
+
+
+class GuiGuard:
+    def __init__(self, server: viser.ViserServer,
+                 notify_client: Callable[[object, str, str], None]):
+        self.server = server
+        self.notify_client = notify_client
+        self.updates = RateLimit(**GUI_UPDATES)
+        self.notices = RateLimit(**NOTICES)
+        self.refused: list[tuple[int, str]] = []  # (client id, why), the last few
+        self.inline: dict[str, InlineNote] = {}  # control uuid -> its note (add_inline_note)
+        # Upload buttons allowed more than MAX_UPLOAD_BYTES (a video clip): uuid -> bytes;
+        # and each transfer's limit, fixed when it starts.
+        self.upload_limits: dict[str, int] = {}
+        self._transfer_limits: dict[str, int] = {}
+        _GUARDS[id(server)] = self
+        logging.getLogger("websockets.server").addFilter(_ONE_LINE)  # once: same object
+        ws = server._websock_server
+        for cls, check in ((_messages.GuiUpdateMessage, self.check_update),
+                           (_messages.FileTransferStartUpload, self.check_upload_start),
+                           (_messages.FileTransferPart, self.check_upload_part)):
+            ws._incoming_handlers.setdefault(cls, []).insert(0, check)
+
+        @server.on_client_disconnect
+        def _(client: viser.ClientHandle) -> None:
+            self.updates.forget(client.client_id)
+            self.notices.forget(client.client_id)
+
+    # -- GUI values, on viser's event loop, before its own handler
+    def check_update(self, client_id: int, message: _messages.GuiUpdateMessage) -> None:
+        handle = self.server.gui._gui_input_handle_from_uuid.get(message.uuid)
+        if handle is None:
+            return
+        if not isinstance(message.updates, dict):
+            self.refuse(client_id, message, handle, "the update is not readable")
+            return
+        updates = message.updates
+        if not self.updates.allow(client_id):
+            self.refuse(client_id, message, handle, None)  # a flood: dropped quietly
+            return
+        label = getattr(handle, "label", None) or "this control"
+        for prop, value in updates.items():
+            # A screen only ever sends a control's value; its bounds, options and
+            # `disabled` are the server's.
+            why = (f"{prop!r} is the server's to set" if prop != "value"
+                   else value_problem(handle, value))
+            if why is None and getattr(handle, "disabled", False):
+                why = "is disabled"
+            if why is not None:
+                note = self.inline.get(message.uuid)
+                self.refuse(client_id, message, handle, f"{label} {why}")
+                if note is not None and prop == "value":
+                    note.say(limit_words(label, value, getattr(handle, "min", None),
+                                         getattr(handle, "max", None), unit_of(label),
+                                         handle.value))
+                return
+        note = self.inline.get(message.uuid)
+        if note is not None:
+            note.say(None)  # a good value: the note goes
+
+    def refuse(self, client_id: int, message, handle, why: str | None) -> None:
+        """Drop the update (viser's handler finds no such control), put the control
+        back on that client's screen, and tell that client once in a while."""
+        message.uuid = ""
+        message.updates = {}
+        client = self.server.get_clients().get(client_id)
+        if why is None:
+            return
+        self.refused = [*self.refused[-19:], (client_id, why)]
+        if client is None:
+            return
+        if not isinstance(handle, (viser.GuiButtonHandle, viser.GuiUploadButtonHandle)):
+            client._websock_connection.queue_message(
+                _messages.GuiUpdateMessage(handle._impl.uuid, {"value": handle.value}))
+        if self.notices.allow(client_id):
+            self.notify_client(client, "Not accepted", why)
+
+    # -- file transfers: the declared size first, then what actually arrives
+    def _transfers(self) -> dict:
+        return self.server.gui._current_file_upload_states
+
+    def check_upload_start(self, client_id: int,
+                           message: _messages.FileTransferStartUpload) -> None:
+        size = message.size_bytes if isinstance(message.size_bytes, int) else -1
+        mine = [t for t, s in self._transfers().items() if s.get("client_id") == client_id]
+        why = None
+        if not (isinstance(message.part_count, int) and 0 <= message.part_count <= MAX_PARTS
+                and isinstance(message.transfer_uuid, str)
+                and isinstance(message.filename, str)):
+            why = "the upload is not readable"
+        limit = self.upload_limits.get(message.source_component_uuid, MAX_UPLOAD_BYTES) \
+            if isinstance(message.source_component_uuid, str) else MAX_UPLOAD_BYTES
+        if why is None and not 0 <= size <= limit:
+            why = f"the file is {size:,} bytes; the limit is {limit:,}"
+        elif why is None and len(mine) >= MAX_UPLOADS_IN_FLIGHT:
+            why = "wait for the upload in progress to finish"
+        if why is not None:
+            message.source_component_uuid = ""  # viser's handler then keeps nothing
+            self.tell_upload(client_id, why)
+            return
+        if len(self._transfer_limits) > 64:  # finished transfers' entries: forgotten
+            live = self._transfers()
+            self._transfer_limits = {t: v for t, v in self._transfer_limits.items()
+                                     if t in live}
+        self._transfer_limits[message.transfer_uuid] = limit
+
+    def check_upload_part(self, client_id: int, message: _messages.FileTransferPart) -> None:
+        state = self._transfers().get(message.transfer_uuid) \
+            if isinstance(message.transfer_uuid, str) else None
+        if state is None or state.get("client_id") != client_id \
+                or not isinstance(message.part_index, int) \
+                or not isinstance(message.content, bytes):
+            message.transfer_uuid = ""  # not this client's transfer: ignored
+            return
+        limit = self._transfer_limits.get(message.transfer_uuid, MAX_UPLOAD_BYTES)
+        if state.get("transferred_bytes", 0) + len(message.content) > limit:
+            self._transfers().pop(message.transfer_uuid, None)  # the parts so far go
+            message.transfer_uuid = ""
+            self.tell_upload(client_id, f"the file is over the limit of {limit:,} bytes")
+
+    def tell_upload(self, client_id: int, why: str) -> None:
+        self.refused = [*self.refused[-19:], (client_id, why)]
+        client = self.server.get_clients().get(client_id)
+        if client is not None and self.notices.allow(client_id):
+            self.notify_client(client, "Upload refused", why)
+
+
+# --------------------------------------------------------------------------- inline notes
+# A refused value is told where it was typed: a note just below the control names the
+# limit and the value really used. Notes are shared (every screen sees the field put
+# back); the refusal notice itself goes to the screen that sent the value.
+_GUARDS: dict[int, GuiGuard] = {}
+
+
+def guard_for(server: viser.ViserServer) -> GuiGuard | None:
+    return _GUARDS.get(id(server))
+
+
+def shown(value: float, decimals: int = 2) -> str:
+    """A number as a person writes it: no trailing zeros, thousands apart."""
+    if float(value).is_integer() and abs(value) < 1e15:
+        return f"{int(value):,}"
+    return f"{value:,.{decimals}f}".rstrip("0").rstrip(".")
+
+
+def limit_words(label: str, value, lo, hi, unit: str, used) -> str:
+    """'**Wall distance**: 1 m is below the least, 3 m; using 9.15 m.'"""
+    name = label.split(" (")[0]
+    u = with_unit(unit)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            v = float(value)
+        except OverflowError:
+            v = math.inf if value > 0 else -math.inf
+        if math.isfinite(v) and lo is not None and v < lo:
+            what = f"{shown(v)}{u} is below the least, {shown(lo)}{u}"
+        elif math.isfinite(v) and hi is not None and v > hi:
+            what = f"{shown(v)}{u} is above the most, {shown(hi)}{u}"
+        else:
+            what = f"{value!r} is not a number it can use"
+    else:
+        what = f"{str(value)[:40]!r} is not a number"
+    return f"**{name}**: {what}; using {shown(used)}{u}."
+
+
+def with_unit(unit: str) -> str:
+    """What follows a number: ' m', '°' (no space), or nothing."""
+    return "" if not unit else unit if unit == "°" else f" {unit}"
+
+
+def unit_of(label: str) -> str:
+    """The unit in a label's brackets: 'Wall distance (m)' -> 'm'."""
+    if label.endswith(")") and " (" in label:
+        return label.rsplit(" (", 1)[1][:-1]
+    return ""
+
+
+class InlineNote:
+    """A markdown just below a control, shown while its last typed value was refused."""
+
+    def __init__(self, gui, handle):
+        self.handle = handle
+        self.note = gui.add_markdown("", visible=False)
+
+    def say(self, text: str | None) -> None:
+        if text is None:
+            if self.note.visible:
+                self.note.visible = False
+            return
+        if self.note.content != text:  # a flood of one bad value is one message
+            self.note.content = text
+        if not self.note.visible:
+            self.note.visible = True
+
+
+def add_inline_note(server: viser.ViserServer, gui, handle) -> InlineNote:
+    """A note below `handle` (call right after making it, in the same folder); the
+    guard writes it when a value for the handle is refused and hides it again when
+    one is accepted."""
+    note = InlineNote(gui, handle)
+    guard = guard_for(server)
+    if guard is not None:
+        guard.inline[handle._impl.uuid] = note
+    return note
+
+
+class TypedNumber:
+    """A number typed as text, checked on the server.
+
+    viser's number box strips what it cannot parse before anything is sent ("1e9"
+    arrives as 19, "abc" as nothing, leaving the box empty for good), so a typed
+    number is a text field here: the server reads what was typed, refuses a value out
+    of range or not a number with a note below the field naming the limit, keeps
+    the last good value, and puts it back in the field once the typing has paused.
+    `.value` is the number in use; setting it (from Python) is checked the same way.
+    """
+
+    REWRITE_AFTER_S = 1.5
+
+    def __init__(self, gui, label: str, value: float, lo: float, hi: float, *,
+                 whole: bool = False, decimals: int = 2, hint: str | None = None,
+                 unit: str | None = None, words: Callable[[float], str | None] | None = None,
+                 too_low: str = "is below the least", too_high: str = "is above the most"):
+        self.label = label
+        self.min, self.max = lo, hi
+        self.whole = whole
+        self.decimals = decimals
+        self.unit = unit_of(label) if unit is None else unit
+        self.words = words  # an extra check in plain words (None: fine)
+        self.too_low, self.too_high = too_low, too_high
+        self._value = int(value) if whole else float(value)
+        self.problem: str | None = None  # the note's text while the field is refused
+        self._callbacks: list[Callable] = []
+        self._quiet = False
+        self._lock = threading.Lock()
+        self._timer: threading.Timer | None = None
+        self.text = gui.add_text(label, self.format(self._value), hint=hint)
+        self.note = gui.add_markdown("", visible=False)
+        self.text.on_update(self._on_text)
+
+    # what the rest of the app and the tests use, like a number handle
+    @property
+    def value(self):
+        return self._value
+
+    @value.setter
+    def value(self, v) -> None:
+        """Checked as if typed: 12.5 for a whole number is refused, not cut to 12."""
+        number = isinstance(v, (int, float)) and not isinstance(v, bool)
+        exact = number and (not self.whole or float(v).is_integer())
+        self.text.value = self.format(v) if exact else str(v)
+
+    @property
+    def _impl(self):
+        return self.text._impl
+
+    @property
+    def disabled(self) -> bool:
+        return self.text.disabled
+
+    @disabled.setter
+    def disabled(self, v: bool) -> None:
+        self.text.disabled = v
+
+    def on_update(self, callback: Callable) -> Callable:
+        self._callbacks.append(callback)
+        return callback
+
+    def format(self, v) -> str:
+        if self.whole:
+            return str(int(v))
+        return f"{float(v):.{self.decimals}f}".rstrip("0").rstrip(".")
+
+    def parse(self, raw: str) -> tuple[float | None, str | None]:
+        """(value, None) or (None, the note's words)."""
+        text = raw.strip().replace(",", "") if isinstance(raw, str) else ""
+        u = with_unit(self.unit)
+        used = f"using {self.format(self._value)}{u}"
+        name = self.label.split(" (")[0]
+        if not text:
+            return None, f"**{name}** is empty; {used}."
+        try:
+            v = float(text)
+        except ValueError:
+            return None, f"**{name}**: {raw.strip()[:40]!r} is not a number; {used}."
+        if not math.isfinite(v):
+            return None, f"**{name}**: {raw.strip()[:40]!r} is not a number; {used}."
+        if v < self.min:
+            return None, (f"**{name}**: {shown(v)}{u} {self.too_low} "
+                          f"(at least {shown(self.min)}{u}); {used}.")
+        if v > self.max:
+            return None, (f"**{name}**: {shown(v)}{u} {self.too_high} "
+                          f"(at most {shown(self.max)}{u}); {used}.")
+        if self.whole and not v.is_integer():
+            return None, f"**{name}** takes a whole number, not {shown(v)}; {used}."
+        if self.words is not None:
+            why = self.words(v)
+            if why is not None:
+                return None, f"**{name}**: {why}; {used}."
+        return (int(v) if self.whole else v), None
+
+    def _on_text(self, event) -> None:
+        if self._quiet:
+            return
+        raw = self.text.value
+        v, why = self.parse(raw)
+        if why is None:
+            with self._lock:
+                self._value = v
+                self.problem = None
+            self.note.visible = False
+            for cb in list(self._callbacks):
+                cb(event)
+            return
+        self.note.content = why  # the note first: whoever sees `problem` sees it said
+        self.note.visible = True
+        with self._lock:
+            self.problem = why
+            if self._timer is not None:
+                self._timer.cancel()
+            self._timer = threading.Timer(self.REWRITE_AFTER_S, self._put_back, (raw,))
+            self._timer.daemon = True
+            self._timer.start()
+
+    def _put_back(self, raw: str) -> None:
+        """The field shows the value in use once the typing has paused (the note stays,
+        so the coach sees what happened)."""
+        with self._lock:
+            if self.text.value != raw or self.problem is None:
+                return  # typed on, or fixed meanwhile
+            self.problem = None
+            self._quiet = True
+            try:
+                self.text.value = self.format(self._value)
+            finally:
+                self._quiet = False
+
+
+def allow_upload(server: viser.ViserServer, handle: viser.GuiUploadButtonHandle,
+                 limit_bytes: int) -> None:
+    """Let one upload button take files up to limit_bytes (the others keep
+    MAX_UPLOAD_BYTES): the video clip of Measured kicks > From video."""
+    guard = _GUARDS.get(id(server))
+    if guard is not None:
+        guard.upload_limits[handle._impl.uuid] = int(limit_bytes)
