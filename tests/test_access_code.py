@@ -22,7 +22,8 @@ from websockets.sync.client import connect
 
 from app.cli import main
 from app.cli.common import UsageError
-from app.web.access import AccessCode, check_code, new_code, qr_svg
+from app.cli.serve import check_code
+from app.web.access import AccessCode, new_code, qr_svg
 from app.web.origin import viser_server
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -222,7 +223,8 @@ def test_many_addresses_meet_a_global_ceiling_on_wrong_codes(coded):
 
 
 def test_the_code_comes_from_a_file_or_the_environment(tmp_path, monkeypatch):
-    from app.web.access import ENV_VAR, code_from
+    from app.cli.serve import code_from
+    from app.web.access import ENV_VAR
 
     f = tmp_path / "code"
     f.write_text("from-a-file-123\n")

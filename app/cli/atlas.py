@@ -55,7 +55,7 @@ def add_atlas_parser(sub) -> None:
                    "statsbomb (120 x 80) or opta (100 x 100); docs/formats.md")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     add_air_arguments(p)
-    from app.cli.squad import add_data_argument
+    from app.cli.common import add_data_argument
 
     add_data_argument(p)
 

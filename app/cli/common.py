@@ -7,10 +7,13 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from physics import schema
 from physics.atmosphere import Conditions
 from physics.ball import BallError, load_ball, shipped_balls
+from physics.club import ENV_VAR
+from physics.club.faults import ClubError
 from physics.core.layout import AEROS
 from physics.keeper import KeeperError, shipped_keepers
 from physics.keeper import resolve as resolve_keeper
@@ -142,7 +145,6 @@ def squad_profile(args: argparse.Namespace, name: str) -> PlayerProfile | None:
     the database is not changed, nor made); None without --data or such a player."""
     if getattr(args, "data", None) is None:
         return None
-    from app.cli.squad import open_db
 
     with open_db(args, "read") as db:
         return db.player(name)
@@ -162,3 +164,29 @@ def int_in(lo: int, hi: int | None = None, what: str = "a whole number"):
         return value
 
     return parse
+
+
+def add_data_argument(parser: argparse.ArgumentParser, nested: bool = False) -> None:
+    # nested: a sub-subcommand's --data must not reset its parent's to None.
+    parser.add_argument("--data", metavar="PATH",
+                        **({"default": argparse.SUPPRESS} if nested else {}),
+                        help=f"the squad database (default: ${ENV_VAR}, else "
+                             "~/.local/share/freekick/squad.db or $XDG_DATA_HOME/freekick/)")
+
+
+def open_db(args: argparse.Namespace, mode: str = "write"):
+    """The squad database for a command: "write" for one that saves (and may set
+    up a new file), "read" for one that only reads (it changes nothing on disk,
+    so a read-only backup can be read), "auto" for the app."""
+    data = getattr(args, "data", None)
+    if data is not None and (not data.strip() or "\x00" in data):
+        raise UsageError(f"--data {schema.short(data)} is not a file name")
+    from physics.club.db import SquadDB  # the squad's code only for a command that opens it
+
+    try:
+        db = SquadDB(data, mode=mode)
+    except ClubError as exc:
+        raise UsageError(str(exc)) from None
+    if db.notice:
+        print(f"freekick: {db.notice}", file=sys.stderr)
+    return db

@@ -167,7 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_realism_parsers(sub, int_in)
 
-    from app.cli.squad import add_data_argument, add_squad_parsers
+    from app.cli.common import add_data_argument
+    from app.cli.squad import add_squad_parsers
 
     add_data_argument(ses)
     add_data_argument(sol)
@@ -198,7 +199,7 @@ def add_serve_arguments(parser: argparse.ArgumentParser) -> None:
                            "or the variable")
     code.add_argument("--access-code-file", metavar="PATH",
                       help="read the access code from the first line of this file")
-    from app.cli.squad import add_data_argument
+    from app.cli.common import add_data_argument
 
     add_data_argument(parser)
 
@@ -289,8 +290,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    from app.cli.serve import serve
-    from app.web.access import code_from
+    from app.cli.serve import code_from, serve
 
     return serve(scenario_name=args.scenario, host=args.host, port=args.port,
                  access_code=code_from(args.access_code, args.access_code_file),
@@ -298,8 +298,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from app.cli.serve import serve
-    from app.web.access import code_from
+    from app.cli.serve import code_from, serve
 
     return serve(scenario_name=args.scenario, host=args.host, port=args.port,
                  access_code=code_from(args.access_code, args.access_code_file),

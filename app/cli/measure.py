@@ -11,11 +11,11 @@ from pathlib import Path
 
 from app.cli.common import UsageError, add_air_arguments, apply_air_arguments
 from physics import schema
+from physics.measure import MeasureError, taps
 from physics.scenario import DEFAULT_SCENARIO, load
 
 # A phone's 20 s of 4K is about 300 MB; a clip of a kick is a few seconds.
 MAX_VIDEO_BYTES = 300_000_000
-MAX_TAP_PX = 100_000.0
 
 
 def add_measure_parser(sub) -> None:
@@ -40,25 +40,17 @@ def add_measure_parser(sub) -> None:
 
 
 def parse_pixel(text: str, flag: str) -> tuple[float, float]:
-    parts = [x.strip() for x in text.split(",")]
-    if len(parts) != 2:
-        raise UsageError(f"{flag} needs a pixel as u,v; got {schema.short(text)}")
     try:
-        u, v = (float(x) for x in parts)
-    except ValueError:
-        raise UsageError(f"{flag} must be numbers, got {schema.short(text)}") from None
-    if not (math.isfinite(u) and math.isfinite(v)) or max(abs(u), abs(v)) > MAX_TAP_PX:
-        raise UsageError(f"{flag} must be finite pixels of at most {MAX_TAP_PX:g}, got "
-                         f"{schema.short(text)}")
-    return u, v
+        return taps.parse_pixel(text, flag)
+    except MeasureError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def parse_corners(text: str) -> tuple[tuple[float, float], ...]:
-    parts = [x for x in text.split(";")]
-    if len(parts) != 4:
-        raise UsageError(f'--corners needs 4 pixels "u1,v1;u2,v2;u3,v3;u4,v4" (left foot, '
-                         f"left top, right top, right foot); got {len(parts)}")
-    return tuple(parse_pixel(p, f"--corners (corner {i + 1})") for i, p in enumerate(parts))
+    try:
+        return taps.parse_corners(text, "--corners")
+    except MeasureError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def check_video(path: Path) -> None:

@@ -5,13 +5,57 @@ from __future__ import annotations
 import argparse
 import errno
 import ipaddress
+import os
 import signal
 import socket
 import sys
 import time
+from pathlib import Path
 
 from app.cli.common import UsageError
+from app.web import access
+from app.web.access import ENV_VAR, MAX_FILE_BYTES
 from physics.scenario import load
+
+
+def check_code(code: str, where: str = "--access-code") -> str:
+    """app/web/access.py's check, its error worded for the command line."""
+    try:
+        return access.check_code(code, where)
+    except access.AccessCodeError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def code_from(code: str | None, code_file: str | None,
+              environ: dict | None = None) -> str | None:
+    """The access code from --access-code, else --access-code-file (its first line),
+    else $FREEKICK_ACCESS_CODE; None when none is given. Checked as --access-code is."""
+    env = os.environ if environ is None else environ
+    if code is not None:
+        return check_code(code, "--access-code")
+    if code_file is not None:
+        path = Path(code_file)
+        try:
+            if path.is_dir():
+                raise UsageError(f"--access-code-file {code_file!r} is a folder, not a file")
+            if path.exists() and not path.is_file():  # a pipe would be waited on for ever
+                raise UsageError(f"--access-code-file {code_file!r} is not a regular file")
+            with open(path, "rb") as f:
+                data = f.read(MAX_FILE_BYTES + 1)
+        except OSError as exc:
+            raise UsageError(f"--access-code-file {code_file!r} cannot be read: "
+                             f"{exc.strerror or exc}") from None
+        if len(data) > MAX_FILE_BYTES:
+            raise UsageError(f"--access-code-file {code_file!r} is over {MAX_FILE_BYTES} bytes; "
+                             "it should hold the code alone, on one line")
+        lines = data.decode("utf-8", "replace").strip().splitlines()
+        if not lines:
+            raise UsageError(f"--access-code-file {code_file!r} is empty; write the code in it")
+        return check_code(lines[0].strip(), f"--access-code-file {code_file!r}")
+    given = env.get(ENV_VAR)
+    if given is not None and given.strip():
+        return check_code(given.strip(), f"${ENV_VAR}")
+    return None
 
 
 class PortTakenError(RuntimeError):
@@ -87,8 +131,8 @@ def serve(scenario_name: str, host: str, port: int, access_code: str | None = No
           data: str | None = None, demo: bool = False) -> int:
     """demo: start the live demo (app/gui/demo.py) once the app is up (`freekick demo`)."""
     load(scenario_name)  # a bad scenario fails here, before any server starts
-    from app.cli.squad import open_db
-    from app.web.access import AccessCode, check_code, new_code
+    from app.cli.common import open_db
+    from app.web.access import AccessCode, new_code
 
     if access_code is not None:
         check_code(access_code)

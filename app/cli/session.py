@@ -71,7 +71,7 @@ def run_session(args: argparse.Namespace) -> int:
     if getattr(args, "save", False):
         if args.player is None:
             raise UsageError("--save needs --player (whose session it is)")
-        from app.cli.squad import open_db
+        from app.cli.common import open_db
 
         db = open_db(args)  # a bad database is said before any work
     try:

@@ -6,39 +6,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-from app.cli.common import UsageError
+from app.cli.common import UsageError, add_data_argument, open_db
 from physics import schema
-from physics.club.db import ENV_VAR, ClubError, SquadDB
+from physics.club.faults import ClubError
 from physics.club.history import progress
 from physics.coaching.export import measured_columns
 from physics.player import PlayerError, from_dict, shipped_players
-
-
-def add_data_argument(parser: argparse.ArgumentParser, nested: bool = False) -> None:
-    # nested: a sub-subcommand's --data must not reset its parent's to None.
-    parser.add_argument("--data", metavar="PATH",
-                        **({"default": argparse.SUPPRESS} if nested else {}),
-                        help=f"the squad database (default: ${ENV_VAR}, else "
-                             "~/.local/share/freekick/squad.db or $XDG_DATA_HOME/freekick/)")
-
-
-def open_db(args: argparse.Namespace, mode: str = "write") -> SquadDB:
-    """The squad database for a command: "write" for one that saves (and may set
-    up a new file), "read" for one that only reads (it changes nothing on disk,
-    so a read-only backup can be read), "auto" for the app."""
-    data = getattr(args, "data", None)
-    if data is not None and (not data.strip() or "\x00" in data):
-        raise UsageError(f"--data {schema.short(data)} is not a file name")
-    try:
-        db = SquadDB(data, mode=mode)
-    except ClubError as exc:
-        raise UsageError(str(exc)) from None
-    if db.notice:
-        print(f"freekick: {db.notice}", file=sys.stderr)
-    return db
 
 
 def add_squad_parsers(sub) -> None:

@@ -16,13 +16,15 @@ from app.gui.panels.atlas import AtlasPanel
 from app.gui.panels.coaching import CoachingPanel
 from app.gui.panels.controls import ControlPanel
 from app.gui.panels.keeper import KeeperPanel
-from app.gui.player_view import PlayerViews, Roles
+from app.gui.player_view import PlayerViews
 from app.gui.scene import Scene
 from app.gui.state import AppState, WallLayout
 from app.gui.view import Panels, View, add_plot
 from app.gui.worker import Worker
+from app.web import viser_internals as vi
 from app.web.guard import GuiGuard
 from app.web.rate import SOLVE, RateLimit
+from app.web.roles import Roles
 from physics.scenario import load
 
 # The start-up solve takes 1-3 s once the kernels are compiled; past this the app
@@ -174,10 +176,11 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     # which change the coach's session and player. A typed number is its text field.)
     kicks = [h for name, h in vars(coaching.c).items() if name not in ("clear", "calibrate")]
     free = [controls.c.play, controls.c.slow, *(getattr(h, "text", h) for h in kicks)]
-    free += [h for h in server.gui._gui_input_handle_from_uuid.values()
+    free += [h for h in vi.input_handles(server)
              if isinstance(h, viser.GuiButtonHandle) and h.label in PRESETS]
-    roles.free = {h._impl.uuid for h in free if hasattr(h, "_impl")}
-    roles.install()  # after every panel: it wraps the handlers they registered
+    roles.free = {u for u in map(vi.uuid_of, free) if u is not None}
+    # After every panel: the roles wrap the handlers they registered, the guard's too.
+    vi.install_filters(server, guard, roles)
     player_views = PlayerViews(server, state, roles, view, framing, worker, coaching)
     app.roles = roles
     app.player_views = player_views

@@ -29,16 +29,12 @@ import collections
 import hashlib
 import hmac
 import http
-import os
 import re
 import secrets
 import threading
 import time
 from http.cookies import CookieError, SimpleCookie
-from pathlib import Path
 from urllib.parse import parse_qs, urlsplit
-
-from app.cli.common import UsageError
 
 MAX_WRONG = 5  # a mistyped code or two, not a guessing script
 WAIT_S = 60.0
@@ -56,44 +52,17 @@ def new_code() -> str:
     return secrets.token_urlsafe(12)  # 96 bits: not guessable at any rate
 
 
-def check_code(code: str, where: str = "--access-code") -> str:
-    """An access code: 4-128 characters that need no escaping in a URL."""
+class AccessCodeError(ValueError):
+    """An access code that cannot be used: one line naming it and its limit."""
+
+
+def check_code(code: str, where: str = "the access code") -> str:
+    """An access code: 4-128 characters that need no escaping in a URL. `where` names
+    it (the command line names its flag)."""
     if not CODE_RE.match(code):
-        raise UsageError(f"{where} must be 4-128 letters, digits or - _ . ~ "
-                         f"(got {len(code)} characters)")
+        raise AccessCodeError(f"{where} must be 4-128 letters, digits or - _ . ~ "
+                              f"(got {len(code)} characters)")
     return code
-
-
-def code_from(code: str | None, code_file: str | None,
-              environ: dict | None = None) -> str | None:
-    """The access code from --access-code, else --access-code-file (its first line),
-    else $FREEKICK_ACCESS_CODE; None when none is given. Checked as --access-code is."""
-    env = os.environ if environ is None else environ
-    if code is not None:
-        return check_code(code)
-    if code_file is not None:
-        path = Path(code_file)
-        try:
-            if path.is_dir():
-                raise UsageError(f"--access-code-file {code_file!r} is a folder, not a file")
-            if path.exists() and not path.is_file():  # a pipe would be waited on for ever
-                raise UsageError(f"--access-code-file {code_file!r} is not a regular file")
-            with open(path, "rb") as f:
-                data = f.read(MAX_FILE_BYTES + 1)
-        except OSError as exc:
-            raise UsageError(f"--access-code-file {code_file!r} cannot be read: "
-                             f"{exc.strerror or exc}") from None
-        if len(data) > MAX_FILE_BYTES:
-            raise UsageError(f"--access-code-file {code_file!r} is over {MAX_FILE_BYTES} bytes; "
-                             "it should hold the code alone, on one line")
-        lines = data.decode("utf-8", "replace").strip().splitlines()
-        if not lines:
-            raise UsageError(f"--access-code-file {code_file!r} is empty; write the code in it")
-        return check_code(lines[0].strip(), f"--access-code-file {code_file!r}")
-    given = env.get(ENV_VAR)
-    if given is not None and given.strip():
-        return check_code(given.strip(), f"${ENV_VAR}")
-    return None
 
 
 class AccessCode:

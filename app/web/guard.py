@@ -8,8 +8,8 @@ screen, and that client is told; a client flooding updates is slowed down; an
 upload larger than the limit is dropped before it is buffered.
 
 viser has no public hook for this, so the guard sits at the head of the handler
-list of its websocket server (viser is pinned at 1.1.1; tests/test_hardening.py
-fails if these internals move)."""
+list of its websocket server, through app/web/viser_internals.py (viser is pinned
+at 1.1.1; tests/test_hardening.py fails if these internals move)."""
 
 from __future__ import annotations
 
@@ -19,8 +19,8 @@ import threading
 from collections.abc import Callable
 
 import viser
-from viser import _messages
 
+from app.web import viser_internals as vi
 from app.web.rate import GUI_UPDATES, NOTICES, RateLimit
 
 MAX_TEXT_CHARS = 1000
@@ -95,20 +95,23 @@ class GuiGuard:
         self._transfer_limits: dict[str, int] = {}
         _GUARDS[id(server)] = self
         logging.getLogger("websockets.server").addFilter(_ONE_LINE)  # once: same object
-        ws = server._websock_server
-        for cls, check in ((_messages.GuiUpdateMessage, self.check_update),
-                           (_messages.FileTransferStartUpload, self.check_upload_start),
-                           (_messages.FileTransferPart, self.check_upload_part)):
-            ws._incoming_handlers.setdefault(cls, []).insert(0, check)
 
         @server.on_client_disconnect
         def _(client: viser.ClientHandle) -> None:
             self.updates.forget(client.client_id)
             self.notices.forget(client.client_id)
 
+    def install(self) -> None:
+        """Put the checks at the head of viser's handlers (app/web/viser_internals.py's
+        install_filters calls it, before the roles wrap them)."""
+        for cls, check in ((vi.GuiUpdate, self.check_update),
+                           (vi.UploadStart, self.check_upload_start),
+                           (vi.UploadPart, self.check_upload_part)):
+            vi.prepend_handler(self.server, cls, check)
+
     # -- GUI values, on viser's event loop, before its own handler
-    def check_update(self, client_id: int, message: _messages.GuiUpdateMessage) -> None:
-        handle = self.server.gui._gui_input_handle_from_uuid.get(message.uuid)
+    def check_update(self, client_id: int, message) -> None:
+        handle = vi.input_handle(self.server, message.uuid)
         if handle is None:
             return
         if not isinstance(message.updates, dict):
@@ -150,17 +153,15 @@ class GuiGuard:
         if client is None:
             return
         if not isinstance(handle, (viser.GuiButtonHandle, viser.GuiUploadButtonHandle)):
-            client._websock_connection.queue_message(
-                _messages.GuiUpdateMessage(handle._impl.uuid, {"value": handle.value}))
+            vi.put_back_value(client, handle)
         if self.notices.allow(client_id):
             self.notify_client(client, "Not accepted", why)
 
     # -- file transfers: the declared size first, then what actually arrives
     def _transfers(self) -> dict:
-        return self.server.gui._current_file_upload_states
+        return vi.upload_states(self.server)
 
-    def check_upload_start(self, client_id: int,
-                           message: _messages.FileTransferStartUpload) -> None:
+    def check_upload_start(self, client_id: int, message) -> None:
         size = message.size_bytes if isinstance(message.size_bytes, int) else -1
         mine = [t for t, s in self._transfers().items() if s.get("client_id") == client_id]
         why = None
@@ -184,7 +185,7 @@ class GuiGuard:
                                      if t in live}
         self._transfer_limits[message.transfer_uuid] = limit
 
-    def check_upload_part(self, client_id: int, message: _messages.FileTransferPart) -> None:
+    def check_upload_part(self, client_id: int, message) -> None:
         state = self._transfers().get(message.transfer_uuid) \
             if isinstance(message.transfer_uuid, str) else None
         if state is None or state.get("client_id") != client_id \
@@ -280,7 +281,7 @@ def add_inline_note(server: viser.ViserServer, gui, handle) -> InlineNote:
     note = InlineNote(gui, handle)
     guard = guard_for(server)
     if guard is not None:
-        guard.inline[handle._impl.uuid] = note
+        guard.inline[vi.uuid_of(handle)] = note
     return note
 
 
@@ -331,8 +332,13 @@ class TypedNumber:
         self.text.value = self.format(v) if exact else str(v)
 
     @property
-    def _impl(self):
-        return self.text._impl
+    def uuid(self) -> str | None:
+        """The text field's id, as viser's messages name it."""
+        return vi.uuid_of(self.text)
+
+    @property
+    def _impl(self):  # a handle's face, for code and tests that treat this as one
+        return vi.impl_of(self.text)
 
     @property
     def disabled(self) -> bool:
@@ -422,4 +428,4 @@ def allow_upload(server: viser.ViserServer, handle: viser.GuiUploadButtonHandle,
     MAX_UPLOAD_BYTES): the video clip of Measured kicks > From video."""
     guard = _GUARDS.get(id(server))
     if guard is not None:
-        guard.upload_limits[handle._impl.uuid] = int(limit_bytes)
+        guard.upload_limits[vi.uuid_of(handle)] = int(limit_bytes)

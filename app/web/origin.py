@@ -25,6 +25,7 @@ import viser
 import websockets.asyncio.server as ws_server
 
 from app.web import quiet
+from app.web import viser_internals as vi
 from app.web.access import AccessCode
 
 WILDCARDS = ("0.0.0.0", "::", "")
@@ -164,9 +165,8 @@ def viser_server(host: str, port: int, extra_origins: Iterable[str] = (),
     policy.port = server.get_port()
     if access is not None:
         access.port = policy.port
-    ws = server._websock_server
-    policy.live = lambda: len(ws._live_connections)
-    loop = ws._background_event_loop
+    policy.live = vi.live_connections(server)
+    loop = vi.event_loop(server)
     if loop is not None:  # accept() out of descriptors: one line a while, not a trace a second
         loop.call_soon_threadsafe(loop.set_exception_handler, policy.noise.exception_handler)
     return server, policy

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
-from physics.club import faults
+from physics.club import ENV_VAR, faults
 from physics.club.faults import ClubError
 from physics.club.migrations import APPLICATION_ID, MIGRATIONS, SCHEMA_VERSION
 from physics.coaching.session import OBSERVED_COLUMNS, MeasuredKick, Observed
@@ -37,7 +37,6 @@ from physics.player import PlayerError, PlayerProfile, from_dict
 
 SQLITE_MAGIC = b"SQLite format 3\x00"
 BUSY_TIMEOUT_S = 10.0
-ENV_VAR = "FREEKICK_DATA"  # a path to the database, like --data (tests use it)
 
 
 def default_path() -> Path:

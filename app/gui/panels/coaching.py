@@ -15,6 +15,7 @@ from app.gui import card as rc
 from app.gui.panels.controls import ControlPanel
 from app.gui.state import AppState
 from app.gui.worker import Worker
+from app.web import viser_internals as vi
 from app.web.guard import TypedNumber
 from app.web.rate import CLICKS, PICTURES, UPLOAD, RateLimit
 from physics.coaching.export import captioned_png, kick_csv, kick_report, session_csv, session_json
@@ -201,7 +202,7 @@ class CoachingPanel:
         uploaded = self.c.upload.value
         # The handle holds the file's bytes until the next upload; nothing needs them
         # once read, and Clear session should leave nothing behind.
-        self.c.upload._impl.value = viser.UploadedFile("", b"")
+        vi.clear_upload(self.c.upload)
         if not self.upload_limit.allow(event.client_id):
             self.notify_client(event.client, "Too many uploads",
                                "This screen sent several files in a short time; wait a moment.")

@@ -19,6 +19,7 @@ from app.gui.framing import PRESETS
 from app.gui.state import RANGES, AppState
 from app.gui.view import add_plot
 from app.gui.worker import Worker
+from app.web import viser_internals as vi
 from app.web.guard import TypedNumber, add_inline_note
 from physics import schema
 from physics.kick import LaunchTerms
@@ -98,7 +99,7 @@ class ControlPanel:
         self.notes = {}
 
         def noted(handle):  # a note below the control for a refused typed value
-            self.notes[handle._impl.uuid] = add_inline_note(self.server, gui, handle)
+            self.notes[vi.uuid_of(handle)] = add_inline_note(self.server, gui, handle)
             return handle
 
         with gui.add_folder("Target & wall"):
@@ -259,7 +260,7 @@ class ControlPanel:
                 self.notify_client(event.client, "Not possible", str(exc))
                 self.sync_from_scenario()  # put the inputs back on the last good situation
                 target = getattr(event, "target", None)
-                note = self.notes.get(target._impl.uuid) if hasattr(target, "_impl") else None
+                note = self.notes.get(vi.uuid_of(target))
                 if note is not None:
                     note.say(f"**Not possible**: {exc}; kept the last situation.")
                 return

@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 import viser
 
-from app.cli.common import UsageError
-from app.cli.measure import parse_corners, parse_pixel
 from app.gui import card as rc
+from app.web import viser_internals as vi
 from app.web.guard import allow_upload
 from app.web.rate import CLICKS, UPLOAD, RateLimit
+from physics.measure import MeasureError, taps
 
 # A phone's clip of one kick (a few seconds of 1080p) is 5-30 MB.
 MAX_VIDEO_BYTES = 50_000_000
@@ -76,7 +76,7 @@ class VideoPanel:
     # -- callbacks (a thread of viser's pool): checks, then the worker
     def on_upload(self, event) -> None:
         uploaded = self.upload.value
-        self.upload._impl.value = viser.UploadedFile("", b"")  # the bytes are ours now
+        vi.clear_upload(self.upload)  # the bytes are ours now
         if not self.upload_limit.allow(event.client_id):
             self.notify_client(event.client, "Too many uploads", "Wait a moment.")
             return
@@ -123,10 +123,10 @@ class VideoPanel:
                 why = None
         if why is None:
             try:
-                corners = parse_corners(self.corners.value)
-                ball = parse_pixel(self.ball.value, "the ball")
-            except UsageError as exc:
-                why = str(exc).replace("--corners", "the goal corners")
+                corners = taps.parse_corners(self.corners.value, "the goal corners")
+                ball = taps.parse_pixel(self.ball.value, "the ball")
+            except MeasureError as exc:
+                why = str(exc)
             else:
                 w, h = size
                 for what, (u, v) in (*((f"corner {i + 1}", c) for i, c in enumerate(corners)),
