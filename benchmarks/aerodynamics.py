@@ -127,15 +127,9 @@ def plot_flights(flights) -> Path:
 
 
 def goal_line_crossing(flight) -> tuple[float, float] | None:
-    """(y, z) where the flight crosses the goal-line plane x = 0, if it does."""
-    x = flight.positions_m[:, 0]
-    idx = np.nonzero((x[:-1] > 0) & (x[1:] <= 0))[0]
-    if len(idx) == 0:
-        return None
-    i = idx[0]
-    a = x[i] / (x[i] - x[i + 1])
-    p = (1 - a) * flight.positions_m[i] + a * flight.positions_m[i + 1]
-    return float(p[1]), float(p[2])
+    """(y, z) where the flight crosses the goal line (physics.flight.Flight.crossing)."""
+    c = flight.crossing()
+    return None if c is None else (c.y_m, c.z_m)
 
 
 def main() -> None:
@@ -153,8 +147,7 @@ def main() -> None:
         cross = goal_line_crossing(flight)
         where = "does not reach it" if cross is None else f"({cross[0]:+.2f}, {cross[1]:.2f})"
         d = "" if cross is None else f"{float(np.linalg.norm(np.array(cross) - ref)):.2f}"
-        x = flight.positions_m[:, 0]
-        t_line = float(np.interp(0.0, -x, flight.times_s)) if cross is not None else math.nan
+        t_line = flight.crossing().t_s if cross is not None else math.nan
         print(f"| {name} | {scenario.air_density_kg_m3:.3f} | {flight.outcome} | {where} | "
               f"{d} | {t_line:.2f} |")
     s = load("default")

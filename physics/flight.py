@@ -15,6 +15,16 @@ from physics.scenario import Scenario
 
 
 @dataclass(frozen=True)
+class Crossing:
+    """Where and when the ball's centre crosses the goal line (x = 0)."""
+
+    y_m: float  # + is the kicker's right
+    z_m: float
+    speed_mps: float
+    t_s: float
+
+
+@dataclass(frozen=True)
 class Flight:
     """One flown kick: samples at each step, and where and why it stopped."""
 
@@ -36,6 +46,33 @@ class Flight:
     @property
     def scored(self) -> bool:
         return self.outcome == "goal"
+
+    def crossing(self) -> Crossing | None:
+        """Where the ball's centre crosses the goal line: linear interpolation between
+        the two samples either side of x = 0 (a few centimetres apart). A flight that
+        stops on the line (the stop event) crosses where it stops; one that starts on
+        or behind it, where it starts; None if it ends before the line. The one rule
+        the scene's speed label, the result card and the benchmarks share."""
+        x = self.positions_m[:, 0]
+        below = np.nonzero(x <= 0.0)[0]
+        if len(below) == 0:
+            if abs(self.end_m[0]) >= 1e-6:
+                return None
+            i = len(x) - 1  # the stop event sits on the line
+            return Crossing(float(self.end_m[1]), float(self.end_m[2]),
+                            float(np.linalg.norm(self.velocities_mps[i])), float(self.t_s))
+        i = int(below[0])
+        if i == 0:
+            p = self.positions_m[0]
+            return Crossing(float(p[1]), float(p[2]),
+                            float(np.linalg.norm(self.velocities_mps[0])),
+                            float(self.times_s[0]))
+        a, b = self.positions_m[i - 1], self.positions_m[i]
+        w = a[0] / (a[0] - b[0]) if a[0] != b[0] else 0.0
+        p = a + w * (b - a)
+        v = self.velocities_mps[i - 1] + w * (self.velocities_mps[i] - self.velocities_mps[i - 1])
+        t = self.times_s[i - 1] + w * (self.times_s[i] - self.times_s[i - 1])
+        return Crossing(float(p[1]), float(p[2]), float(np.linalg.norm(v)), float(t))
 
 
 def simulate(scenario: Scenario, kick: Kick, integrator: str | None = None,

@@ -44,12 +44,14 @@ import numpy as np
 
 from physics.core import tracking as T
 from physics.files import ASSETS_DIR, read_named_json, shipped
+from physics.pitch import GOAL_AREA_DEPTH_M
+from physics.schema import finite
 
 KEEPERS_DIR = ASSETS_DIR / "keepers"
 NO_KEEPER = "none"
 DEFAULT_DEPTH_M = 1.0  # off his line; estimate, docs/keeper.md
 DEFAULT_SHADE_M = 0.75  # towards the side the wall leaves open; estimate
-GOAL_AREA_M = 5.5  # depth of the goal area (Laws of the Game, law 1)
+GOAL_AREA_M = GOAL_AREA_DEPTH_M
 EYE_FRACTION = 0.94  # eye height / standing height (anthropometric estimate)
 
 PROFILE_FIELDS = {
@@ -142,11 +144,10 @@ class Keeper:
 def _number(value: Any, path: str, lo: float, hi: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise KeeperError(f"field '{path}' must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except OverflowError:
-        raise KeeperError(f"field '{path}' must lie in [{lo:g}, {hi:g}]") from None
-    if not (math.isfinite(x) and lo <= x <= hi):
+    if not finite(value):
+        raise KeeperError(f"field '{path}' must lie in [{lo:g}, {hi:g}]")
+    x = float(value)
+    if not lo <= x <= hi:
         raise KeeperError(f"field '{path}' must lie in [{lo:g}, {hi:g}], got {value!r}")
     return x
 

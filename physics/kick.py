@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from physics import launch, schema
+from physics import launch, limits
 from physics.core.layout import N_GENES
 from physics.launch import target_bearing_rad  # noqa: F401  (re-exported)
 
@@ -53,15 +53,15 @@ class Kick:
         if g[4] < 0:
             raise KickError(f"the kick's spin rate must not be negative, got {g[4]}")
         # Bounded so that no flight overflows (the same limits as the CLI's --kick).
-        if g[0] > schema.KICK_MAX_SPEED_MPS:
-            raise KickError(f"the kick's speed must be at most {schema.KICK_MAX_SPEED_MPS:g} "
+        if g[0] > limits.KICK_MAX_SPEED_MPS:
+            raise KickError(f"the kick's speed must be at most {limits.KICK_MAX_SPEED_MPS:g} "
                             f"m/s, got {g[0]:g}")
-        if g[4] > schema.KICK_MAX_SPIN_RAD_S:
+        if g[4] > limits.KICK_MAX_SPIN_RAD_S:
             raise KickError(f"the kick's spin rate must be at most "
-                            f"{schema.KICK_MAX_SPIN_RAD_S:g} rad/s, got {g[4]:g}")
-        if np.abs(g[[1, 2, 3, 5, 6, 7]]).max() > schema.KICK_MAX_COMPONENT:
+                            f"{limits.KICK_MAX_SPIN_RAD_S:g} rad/s, got {g[4]:g}")
+        if np.abs(g[[1, 2, 3, 5, 6, 7]]).max() > limits.KICK_MAX_COMPONENT:
             raise KickError(f"the kick's direction and axis components must be at most "
-                            f"{schema.KICK_MAX_COMPONENT:g} in size")
+                            f"{limits.KICK_MAX_COMPONENT:g} in size")
         n = np.linalg.norm(g[1:4])
         a = np.linalg.norm(g[5:8])
         if n == 0:

@@ -22,14 +22,32 @@ from __future__ import annotations
 
 import numpy as np
 
+# ----------------------------------------------------------------- the Laws of the Game
+# IFAB, Laws of the Game 2024/25: Law 1 (the field of play), Law 13 (free kicks).
+# Every file that draws, places or judges by the pitch reads these.
+PITCH_LENGTH_M = 105.0  # Law 1 allows 90-120 m; UEFA's recommended size
+PITCH_WIDTH_M = 68.0  # Law 1 allows 45-90 m; UEFA's recommended size
+PITCH_HALF_WIDTH_M = PITCH_WIDTH_M / 2.0
+HALFWAY_M = PITCH_LENGTH_M / 2.0  # the halfway line, out from the goal line
+GOAL_WIDTH_M = 7.32  # between the posts' inside edges (8 yards)
+GOAL_HALF_WIDTH_M = GOAL_WIDTH_M / 2.0
+GOAL_HEIGHT_M = 2.44  # the crossbar's underside (8 feet)
+GOAL_AREA_DEPTH_M = 5.5
+GOAL_AREA_HALF_WIDTH_M = GOAL_HALF_WIDTH_M + 5.5  # 5.5 m beyond each post
+PENALTY_AREA_DEPTH_M = 16.5
+PENALTY_AREA_HALF_WIDTH_M = GOAL_HALF_WIDTH_M + 16.5  # 20.16 m
+PENALTY_MARK_M = 11.0
+CIRCLE_RADIUS_M = 9.15  # the centre circle and the penalty arc
+WALL_DISTANCE_M = 9.15  # Law 13: defenders stand 9.15 m (10 yards) from the ball
+
 YARD_M = 0.9144
 # name: (length and width in its units, metres per unit along and across, y grows
 # towards the attacker's left)
 CONVENTIONS: dict[str, tuple[float, float, float, float, bool] | None] = {
     "metres": None,
-    "uefa": (105.0, 68.0, 1.0, 1.0, True),
+    "uefa": (PITCH_LENGTH_M, PITCH_WIDTH_M, 1.0, 1.0, True),
     "statsbomb": (120.0, 80.0, YARD_M, YARD_M, False),
-    "opta": (100.0, 100.0, 105.0 / 100.0, 68.0 / 100.0, True),
+    "opta": (100.0, 100.0, PITCH_LENGTH_M / 100.0, PITCH_WIDTH_M / 100.0, True),
 }
 COORDS = tuple(CONVENTIONS)
 

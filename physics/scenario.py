@@ -10,12 +10,13 @@ from typing import Any
 
 import numpy as np
 
-from physics import schema
+from physics import limits, schema
 from physics.atmosphere import Conditions
 from physics.ball import BallError, BallType, ball_type_from, default_ball, shipped_ball
 from physics.core import layout as L
 from physics.files import ASSETS_DIR
 from physics.keeper import Keeper, KeeperError, keeper_from_dict
+from physics.pitch import GOAL_WIDTH_M
 
 SCENARIOS_DIR = ASSETS_DIR / "scenarios"
 DEFAULT_SCENARIO = "default"
@@ -470,7 +471,7 @@ def ball_type_json(ball: BallType) -> str | dict:
 def _keeper(data: dict) -> Keeper | None:
     goal = data.get("goal") if isinstance(data.get("goal"), dict) else {}
     try:
-        return keeper_from_dict(data.get("keeper"), goal.get("width", 7.32),
+        return keeper_from_dict(data.get("keeper"), goal.get("width", GOAL_WIDTH_M),
                                 goal.get("depth", 2.0))
     except KeeperError as exc:
         raise ScenarioError(str(exc)) from None
@@ -542,8 +543,8 @@ def _check_ranges(s: Scenario) -> None:
     b = s.search.bounds()
     if not np.all(np.isfinite(b)):
         raise ScenarioError("field 'search' must hold finite numbers")
-    for row, path, lo, hi in ((0, "search.speed", 0.0, schema.KICK_MAX_SPEED_MPS),
-                              (4, "search.spin", 0.0, schema.KICK_MAX_SPIN_RAD_S)):
+    for row, path, lo, hi in ((0, "search.speed", 0.0, limits.KICK_MAX_SPEED_MPS),
+                              (4, "search.spin", 0.0, limits.KICK_MAX_SPIN_RAD_S)):
         if not (lo <= b[row, 0] and b[row, 1] <= hi):
             raise ScenarioError(f"field '{path}' must lie in {schema.interval(lo, hi)}, "
                                 f"got {list(b[row])}")
@@ -555,17 +556,17 @@ def _check_ranges(s: Scenario) -> None:
         if np.all(part == 0.0):
             raise ScenarioError(f"field '{path}' allows only the zero vector")
     ga = s.ga
-    for name, lo, hi in (("population", 1, schema.MAX_POPULATION),
-                         ("parents", 1, schema.MAX_POPULATION),
-                         ("children", 1, schema.MAX_POPULATION),
-                         ("new", 0, schema.MAX_POPULATION),
-                         ("generations", 1, schema.MAX_GENERATIONS),
-                         ("refocus_every", 0, schema.MAX_GENERATIONS)):
+    for name, lo, hi in (("population", 1, limits.MAX_POPULATION),
+                         ("parents", 1, limits.MAX_POPULATION),
+                         ("children", 1, limits.MAX_POPULATION),
+                         ("new", 0, limits.MAX_POPULATION),
+                         ("generations", 1, limits.MAX_GENERATIONS),
+                         ("refocus_every", 0, limits.MAX_GENERATIONS)):
         schema.integer(getattr(ga, name), f"ga.{name}", ScenarioError, lo, hi)
-    if ga.population * ga.generations > schema.MAX_EVALUATIONS:
+    if ga.population * ga.generations > limits.MAX_EVALUATIONS:
         raise ScenarioError(
             f"fields 'ga.population' x 'ga.generations' ({ga.population:,} x "
-            f"{ga.generations:,}) exceed the budget of {schema.MAX_EVALUATIONS:,} kicks")
+            f"{ga.generations:,}) exceed the budget of {limits.MAX_EVALUATIONS:,} kicks")
     if s.wall is not None:
         w = s.wall
         cx, cy = (num(f"wall.center[{i}]", v) for i, v in enumerate(_pair(w.center_xy)))

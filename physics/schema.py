@@ -140,17 +140,26 @@ def choice(value: Any, path: str, error: type[Exception], known: Iterable[str]) 
     return value
 
 
+def finite(value: object) -> bool:
+    """Whether value is a real, finite number: not a bool, not text, not NaN or inf,
+    not an integer too large for a float (10**400). The one test every input passes
+    (files, flags, GUI values, websocket messages)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond any float
+        return False
+
+
 def number(value: Any, path: str, error: type[Exception], lo: float | None = None,
            hi: float | None = None, unit: str = "", lo_open: bool = False) -> float:
     """A finite number in [lo, hi] ((lo, hi] with lo_open), as a float."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise error(f"field '{path}' must be a number, got {short(value)}")
-    try:
-        x = float(value)
-    except OverflowError:
-        x = math.inf
-    if not math.isfinite(x):
+    if not finite(value):
         raise error(f"field '{path}' must be a finite number, got {short(value)}")
+    x = float(value)
     below = lo is not None and (x <= lo if lo_open else x < lo)
     if below or (hi is not None and x > hi):
         raise error(f"field '{path}' must lie in {interval(lo, hi, unit, lo_open)}, "
@@ -219,21 +228,3 @@ def read_named(directory: Path, name_or_path: str, kind: str, error: type[Except
     return read_json(path, kind, error), path
 
 
-# --------------------------------------------------------------------------- limits
-# Kicks: above the fastest kick and the most spin ever measured (about 38 m/s and
-# 150 rad/s in the paper's search), with room for the paper's ranges; direction and
-# axis components are normalised, so only their size is bounded (squaring 1e308
-# overflows to inf and the flight comes out NaN).
-KICK_MAX_SPEED_MPS = 150.0
-KICK_MAX_SPIN_RAD_S = 1000.0
-KICK_MAX_COMPONENT = 1e6
-
-# Solver budgets, in the CLI, the scenario and the app: 100,000 generations of the
-# paper's 24 strings is about half a minute; beyond that a solve is a mistake or an
-# attack (10**9 generations runs for days; a population of 10**10 asks for 596 GiB).
-# Every --seed and the app's Seed: one range (numpy's default_rng takes any of them;
-# the app's typed number and the atlas's settings keep to 31 bits).
-MAX_SEED = 2**31 - 1
-MAX_GENERATIONS = 100_000
-MAX_POPULATION = 10_000
-MAX_EVALUATIONS = 2_500_000

@@ -8,9 +8,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from physics.pitch import WALL_DISTANCE_M
 from physics.scenario import PLAYER_WIDTH_M, Scenario, Wall
 
-WALL_DISTANCE_M = 9.15  # Laws of the Game, law 13
 OUTSIDE_POST_M = 0.25  # the outer player stands half a body outside the post's line
 
 

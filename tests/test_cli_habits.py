@@ -11,7 +11,7 @@ import json
 import pytest
 
 from app.cli import main
-from physics import __version__, schema
+from physics import __version__, limits
 from physics.club.db import SquadDB
 from physics.player import load_player
 
@@ -88,8 +88,8 @@ def test_enumerated_flags_have_choices(capsys):
     ["session", "assets/sessions/example.csv"], ["atlas", "--player", "academy"],
     ["predict", "--shots", "assets/realism/shots_2004_2016.csv"]])
 def test_one_seed_range(capsys, command):
-    code, _, err = cli(capsys, *command, "--seed", str(schema.MAX_SEED + 1))
-    one_line(code, err, f"must lie in 0-{schema.MAX_SEED}")
+    code, _, err = cli(capsys, *command, "--seed", str(limits.MAX_SEED + 1))
+    one_line(code, err, f"must lie in 0-{limits.MAX_SEED}")
 
 
 def test_a_squad_player_is_named_with_data(capsys, squad):

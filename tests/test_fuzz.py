@@ -28,7 +28,7 @@ from viser import _messages
 from app.cli import main
 from app.cli.common import UsageError
 from app.web.rate import RateLimit
-from physics import schema
+from physics import limits, schema
 from physics.coaching.session import SessionError, fly_session, read_csv
 from physics.flight import simulate
 from physics.kick import Kick, KickError
@@ -378,5 +378,5 @@ def test_gui_values_a_client_sends_are_refused_or_keep_the_app_valid(app, data, 
 
     validate(s)  # raises if a refused value slipped into the state
     assert all(math.isfinite(x) for x in (*s.ball_position_m, *s.target_m))
-    assert 1 <= app.state.generations <= schema.MAX_GENERATIONS
+    assert 1 <= app.state.generations <= limits.MAX_GENERATIONS
     assert "Traceback" not in capfd.readouterr().err

@@ -701,8 +701,8 @@ def fly_session_default(session):
 
 
 def test_an_integer_beyond_any_float_is_refused_not_raised(app):
-    from app.gui.panels.controls import finite
     from app.web.guard import value_problem
+    from physics.schema import finite
 
     assert value_problem(app.controls.c.ball_x, 10**400) == "must be a finite number"
     assert not finite(10**400)

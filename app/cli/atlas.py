@@ -9,7 +9,7 @@ import os
 import sys
 
 from app.cli.common import UsageError, add_air_arguments, finite_float, int_in, scenario_and_player
-from physics import schema
+from physics import limits
 from physics.coaching import atlas
 from physics.keeper import NO_KEEPER
 from physics.pitch import COORDS
@@ -44,7 +44,7 @@ def add_atlas_parser(sub) -> None:
                        "0: this process alone)")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
-    p.add_argument("--seed", type=int_in(0, schema.MAX_SEED), default=0,
+    p.add_argument("--seed", type=int_in(0, limits.MAX_SEED), default=0,
                    help="the solver's seed")
     p.add_argument("--out", default="atlas", metavar="DIR",
                    help="where the spots, atlas.csv and atlas.png go (default ./atlas); "

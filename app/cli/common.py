@@ -9,7 +9,7 @@ import argparse
 import math
 import sys
 
-from physics import schema
+from physics import limits, schema
 from physics.atmosphere import Conditions
 from physics.ball import BallError, load_ball, shipped_balls
 from physics.club import ENV_VAR
@@ -38,15 +38,15 @@ def parse_kick(text: str) -> Kick:
         raise UsageError(f"--kick must be numbers, got {schema.short(text)}") from None
     if not all(math.isfinite(g) for g in genes):
         raise UsageError("--kick must be finite numbers (no nan or inf)")
-    if not 0 < genes[0] <= schema.KICK_MAX_SPEED_MPS:
-        raise UsageError(f"--kick: the speed s must lie in (0, {schema.KICK_MAX_SPEED_MPS:g}] "
+    if not 0 < genes[0] <= limits.KICK_MAX_SPEED_MPS:
+        raise UsageError(f"--kick: the speed s must lie in (0, {limits.KICK_MAX_SPEED_MPS:g}] "
                          f"m/s, got {genes[0]:g}")
-    if not 0 <= genes[4] <= schema.KICK_MAX_SPIN_RAD_S:
-        raise UsageError(f"--kick: the spin w must lie in [0, {schema.KICK_MAX_SPIN_RAD_S:g}] "
+    if not 0 <= genes[4] <= limits.KICK_MAX_SPIN_RAD_S:
+        raise UsageError(f"--kick: the spin w must lie in [0, {limits.KICK_MAX_SPIN_RAD_S:g}] "
                          f"rad/s, got {genes[4]:g}")
-    if any(abs(g) > schema.KICK_MAX_COMPONENT for g in (*genes[1:4], *genes[5:8])):
+    if any(abs(g) > limits.KICK_MAX_COMPONENT for g in (*genes[1:4], *genes[5:8])):
         raise UsageError(f"--kick: direction and axis components must lie in "
-                         f"[-{schema.KICK_MAX_COMPONENT:g}, {schema.KICK_MAX_COMPONENT:g}] "
+                         f"[-{limits.KICK_MAX_COMPONENT:g}, {limits.KICK_MAX_COMPONENT:g}] "
                          "(they are normalised)")
     try:
         return Kick.from_genes(genes)

@@ -17,7 +17,7 @@ from app.cli.common import (
     int_in,
     parse_kick,
 )
-from physics import schema
+from physics import limits
 from physics.kick import KickError
 from physics.player import PlayerError
 from physics.scenario import (
@@ -30,7 +30,7 @@ from physics.scenario import (
 )
 from physics.solvers import METHODS
 
-MAX_SEED = schema.MAX_SEED
+MAX_SEED = limits.MAX_SEED
 # A wall-clock ceiling on top of the generation and evaluation budgets: a solve takes
 # well under a second to a minute; ten minutes is a mistake, an hour the most we allow.
 DEFAULT_TIME_LIMIT_S = 600.0
@@ -107,8 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
     sol.add_argument("--method", default="default", choices=METHODS,
                      help="default: the project's solver; paper: the paper's GA")
     sol.add_argument("--seed", type=int_in(0, MAX_SEED), default=0, help="the solver's seed")
-    sol.add_argument("--generations", type=int_in(1, schema.MAX_GENERATIONS),
-                     help=f"override the scenario's (at most {schema.MAX_GENERATIONS:,})")
+    sol.add_argument("--generations", type=int_in(1, limits.MAX_GENERATIONS),
+                     help=f"override the scenario's (at most {limits.MAX_GENERATIONS:,})")
     sol.add_argument("--time-limit", type=seconds_in(MAX_TIME_LIMIT_S), metavar="S",
                      default=DEFAULT_TIME_LIMIT_S,
                      help=f"stop the search after S seconds with the best kick so far "

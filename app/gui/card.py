@@ -14,8 +14,6 @@ import math
 import re
 from dataclasses import dataclass
 
-import numpy as np
-
 from physics.flight import Flight
 from physics.kick import strike, to_launch_terms
 from physics.scenario import Scenario
@@ -26,32 +24,6 @@ KNUCKLE_RPM = 150.0
 CURL_SHARE = 0.6
 # A card line greyed while a new solve runs (the old result, for reference only).
 GREY = '<div style="opacity:0.45">\n\n{}\n\n</div>'
-
-
-@dataclass(frozen=True)
-class Crossing:
-    """Where the ball's centre crosses the goal line (x = 0), if it does."""
-
-    y_m: float
-    z_m: float
-
-
-def goal_line_crossing(flight: Flight) -> Crossing | None:
-    """Linear interpolation between the two samples either side of x = 0 (samples
-    are a few centimetres apart); None if the flight ends before the line."""
-    x = flight.positions_m[:, 0]
-    below = np.nonzero(x <= 0.0)[0]
-    if len(below) == 0:
-        end = flight.end_m  # the stop event itself may sit on the line
-        return Crossing(float(end[1]), float(end[2])) if abs(end[0]) < 1e-6 else None
-    i = int(below[0])
-    if i == 0:
-        p = flight.positions_m[0]
-        return Crossing(float(p[1]), float(p[2]))
-    a, b = flight.positions_m[i - 1], flight.positions_m[i]
-    t = a[0] / (a[0] - b[0]) if a[0] != b[0] else 0.0
-    p = a + t * (b - a)
-    return Crossing(float(p[1]), float(p[2]))
 
 
 def side_word(y_m: float) -> str:
@@ -91,7 +63,7 @@ def outcome_words(s: Scenario, flight: Flight) -> str:
     """'GOAL, top-left corner', 'over the bar by 20 cm', 'blocked by the wall'..."""
     r = s.ball_radius_m if s.contact == "sphere" else 0.0
     half_w, h = s.goal_width_m / 2.0, s.goal_height_m
-    c = goal_line_crossing(flight)
+    c = flight.crossing()
     o = flight.outcome
     if o == "goal" and c is not None:
         return f"GOAL, {where_in_goal(s, c.y_m, c.z_m)}"
@@ -236,7 +208,7 @@ def p_goal_words(robustness, player, needle=None, forgiving: bool = False,
 def forgiving_words(s: Scenario, flight: Flight, robustness, needle) -> str:
     """Why the forgiving kick aims away from the spot: 'aims 2.4 m from your spot
     (1.9 m left, 1.4 m lower): scores 76 % against 45 %'."""
-    c = goal_line_crossing(flight)
+    c = flight.crossing()
     if c is None:
         return ""
     dy, dz = c.y_m - s.target_m[1], c.z_m - s.target_m[2]

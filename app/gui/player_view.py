@@ -26,6 +26,7 @@ from app.web.roles import Roles
 from physics.coaching.report import kick_summary
 from physics.coaching.session import check_terms
 from physics.kick import KickError, LaunchTerms
+from physics.limits import ENTERED as E
 
 VIEW_KEY = "freekick-view"  # the browser's local storage: "player" or "coach"
 PANEL_WIDTH_PX = 460
@@ -235,12 +236,15 @@ class PlayerViews:
             follow = gui.add_button("Follow the ball", icon=viser.Icon.VIDEO)
             behind = gui.add_button("Behind the ball", icon=viser.Icon.CAMERA)
             with gui.add_folder("Add measured kick"):
-                speed = gui.add_number("Ball speed (km/h)", 95.0, min=20.0, max=160.0, step=1.0)
-                launch = gui.add_number("Launch (degrees)", 15.0, min=-5.0, max=45.0, step=0.5)
-                aim = gui.add_number("Aim (degrees off the target)", 0.0, min=0.0, max=30.0,
-                                     step=0.5)
+                speed = gui.add_number("Ball speed (km/h)", 95.0, min=E.speed_kmh.lo,
+                                       max=E.speed_kmh.hi, step=1.0)
+                launch = gui.add_number("Launch (degrees)", 15.0, min=E.launch_deg.lo,
+                                        max=E.launch_deg.hi, step=0.5)
+                aim = gui.add_number("Aim (degrees off the target)", 0.0, min=0.0,
+                                     max=E.aim_deg.hi, step=0.5)
                 aim_side = gui.add_button_group("Aim to the", ["left", "right"])
-                spin = gui.add_number("Spin (rpm)", 500.0, min=0.0, max=1500.0, step=10.0)
+                spin = gui.add_number("Spin (rpm)", 500.0, min=E.spin_rpm.lo,
+                                      max=E.spin_rpm.hi, step=10.0)
                 curl = gui.add_button_group("Spin", list(CURL))
                 add = gui.add_button("Add measured kick", icon=viser.Icon.PLUS)
             coach_view = gui.add_button("Coach view (this screen)")
@@ -342,14 +346,11 @@ class PlayerViews:
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool)
                    and math.isfinite(v) for v in values):
             raise ValueError("the kick must be numbers")
-        if not 20.0 <= p.speed.value <= 160.0:
-            raise ValueError("ball speed must lie in 20-160 km/h")
-        if not -5.0 <= p.launch.value <= 45.0:
-            raise ValueError("launch must lie in -5 to 45 degrees")
-        if not 0.0 <= p.aim.value <= 30.0:
-            raise ValueError("aim must lie within 30 degrees of the target")
-        if not 0.0 <= p.spin.value <= 1500.0:
-            raise ValueError("spin must lie in 0-1500 rpm")
+        E.speed_kmh.check(p.speed.value, "ball speed")
+        E.launch_deg.check(p.launch.value, "launch")
+        if not 0.0 <= p.aim.value <= E.aim_deg.hi:
+            raise ValueError(f"aim must lie within {E.aim_deg.hi:g} degrees of the target")
+        E.spin_rpm.check(p.spin.value, "spin")
         side = {"left": 1.0, "right": -1.0}.get(p.aim_side.value)
         tilt = CURL.get(p.curl.value)
         if side is None or tilt is None:

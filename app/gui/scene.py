@@ -11,10 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from physics import pitch as P
 from physics.flight import Flight
 from physics.scenario import Scenario
 
-PITCH_HALF_WIDTH_M = 34.0
 PITCH_DEPTH_M = 45.0
 LINE_Z_M = 0.012  # markings sit just above the grass, against z-fighting
 WHITE = (245, 245, 245)
@@ -42,7 +42,7 @@ TRAIL_START = np.array([255, 190, 0], np.float32)
 TRAIL_END = np.array([200, 0, 40], np.float32)
 GRASS_LIGHT = (92, 166, 74)
 GRASS_DARK = (74, 146, 60)
-STRIPE_M = 5.5  # mowing stripes across the pitch, the goal area's depth as grounds do
+STRIPE_M = P.GOAL_AREA_DEPTH_M  # mowing stripes across the pitch, as grounds mow them
 SKY_TOP = (92, 150, 214)
 SKY_HORIZON = (222, 236, 246)
 
@@ -102,14 +102,14 @@ def pitch_markings(goal_width_m: float) -> np.ndarray:
         pts = np.column_stack([pts, np.full(4, LINE_Z_M)])
         segs.append(polyline_segments(pts))
 
-    segs.append(polyline_segments(np.array([[0, -PITCH_HALF_WIDTH_M, LINE_Z_M],
-                                            [0, PITCH_HALF_WIDTH_M, LINE_Z_M]])))
-    box(5.5, half + 5.5)
-    box(16.5, half + 16.5)
-    spot = (11.0, 0.0)
+    segs.append(polyline_segments(np.array([[0, -P.PITCH_HALF_WIDTH_M, LINE_Z_M],
+                                            [0, P.PITCH_HALF_WIDTH_M, LINE_Z_M]])))
+    box(P.GOAL_AREA_DEPTH_M, half + P.GOAL_AREA_DEPTH_M)
+    box(P.PENALTY_AREA_DEPTH_M, half + P.PENALTY_AREA_DEPTH_M)
+    spot = (P.PENALTY_MARK_M, 0.0)
     # The arc is the part of the 9.15 m circle about the spot outside the area.
-    a = math.acos((16.5 - spot[0]) / 9.15)
-    segs.append(polyline_segments(arc(spot, 9.15, -a, a)))
+    a = math.acos((P.PENALTY_AREA_DEPTH_M - spot[0]) / P.CIRCLE_RADIUS_M)
+    segs.append(polyline_segments(arc(spot, P.CIRCLE_RADIUS_M, -a, a)))
     segs.append(polyline_segments(arc(spot, 0.11, 0, 2 * math.pi, n=12)))
     return np.concatenate(segs).astype(np.float32)
 
@@ -188,20 +188,6 @@ def axis_angle(axis, angle_rad: float) -> tuple[float, float, float, float]:
         return (1.0, 0.0, 0.0, 0.0)
     a = a / n * math.sin(angle_rad / 2)
     return (math.cos(angle_rad / 2), float(a[0]), float(a[1]), float(a[2]))
-
-
-def line_crossing(flight: Flight):
-    """(y, z, speed m/s) where the flight crosses the goal line, or None."""
-    p = np.asarray(flight.positions_m)
-    v = np.asarray(flight.velocities_mps)
-    idx = np.nonzero(p[:, 0] <= 0.0)[0]
-    if len(idx) == 0 or idx[0] == 0:
-        return None
-    i = int(idx[0])
-    a = p[i - 1, 0] / (p[i - 1, 0] - p[i, 0])
-    q = (1 - a) * p[i - 1] + a * p[i]
-    speed = float(np.linalg.norm((1 - a) * v[i - 1] + a * v[i]))
-    return float(q[1]), float(q[2]), speed
 
 
 def show_flight(line: viser.LineSegmentsHandle, flight: Flight | None) -> None:
@@ -423,7 +409,7 @@ class Scene:
         depth = PITCH_DEPTH_M + 6
         n_stripes = int(math.ceil(depth / STRIPE_M))
         sc.add_image("/pitch/grass", stripes_image(n_stripes), n_stripes * STRIPE_M,
-                     2 * PITCH_HALF_WIDTH_M, format="png", cast_shadow=False,
+                     2 * P.PITCH_HALF_WIDTH_M, format="png", cast_shadow=False,
                      receive_shadow=True,
                      position=(n_stripes * STRIPE_M / 2 - 3, 0.0, -0.002))
         sc.set_background_image(sky_image(), format="png")
@@ -577,13 +563,12 @@ class Scene:
             return
         self.best_shadow.points = shadow_segments(flight)
         self.best_shadow.visible = True
-        crossing = line_crossing(flight)
+        crossing = flight.crossing()
         if crossing is None:
             self.speed_label.visible = False
             return
-        y, z, speed = crossing
-        self.speed_label.text = f"{3.6 * speed:.0f} km/h at the line"
-        self.speed_label.position = (0.05, y, z + 0.35)
+        self.speed_label.text = f"{3.6 * crossing.speed_mps:.0f} km/h at the line"
+        self.speed_label.position = (0.05, crossing.y_m, crossing.z_m + 0.35)
         self.speed_label.visible = True
 
     def show_manual(self, flight: Flight | None) -> None:

@@ -13,6 +13,7 @@ from physics.chance import Robustness
 from physics.coaching.session import FlownKick, MeasuredKick
 from physics.flight import Flight
 from physics.kick import LaunchTerms
+from physics.pitch import WALL_DISTANCE_M
 from physics.player import PlayerProfile
 from physics.scenario import Scenario, Wall
 
@@ -29,7 +30,7 @@ class WallLayout:
     """The wall as a coach places it: relative to the line from the ball to the goal."""
 
     enabled: bool = True
-    distance_m: float = 9.15
+    distance_m: float = WALL_DISTANCE_M
     offset_m: float = 0.0  # along the wall's face, + to the kicker's right
     width_m: float = 2.2
     height_m: float = 1.85

@@ -22,6 +22,7 @@ import viser
 
 from app.web import viser_internals as vi
 from app.web.rate import GUI_UPDATES, NOTICES, RateLimit
+from physics.schema import finite
 
 MAX_TEXT_CHARS = 1000
 MAX_UPLOAD_BYTES = 1_000_000  # physics.coaching.session.MAX_CSV_BYTES: a session of 1000 kicks
@@ -42,11 +43,7 @@ def value_problem(handle, value) -> str | None:
     if isinstance(handle, (viser.GuiSliderHandle, viser.GuiNumberHandle)):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             return "must be a number"
-        try:
-            finite = math.isfinite(value)
-        except OverflowError:  # an integer beyond any float
-            finite = False
-        if not finite:
+        if not finite(value):
             return "must be a finite number"
         if isinstance(handle.value, int) and value != int(value):
             return "must be a whole number"
@@ -229,13 +226,10 @@ def limit_words(label: str, value, lo, hi, unit: str, used) -> str:
     name = label.split(" (")[0]
     u = with_unit(unit)
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        try:
-            v = float(value)
-        except OverflowError:
-            v = math.inf if value > 0 else -math.inf
-        if math.isfinite(v) and lo is not None and v < lo:
+        v = float(value) if finite(value) else math.nan
+        if finite(v) and lo is not None and v < lo:
             what = f"{shown(v)}{u} is below the least, {shown(lo)}{u}"
-        elif math.isfinite(v) and hi is not None and v > hi:
+        elif finite(v) and hi is not None and v > hi:
             what = f"{shown(v)}{u} is above the most, {shown(hi)}{u}"
         else:
             what = f"{value!r} is not a number it can use"

@@ -37,19 +37,23 @@ from pathlib import Path
 import numpy as np
 
 from physics import keeper as K
+from physics import pitch as P
 from physics.chance import CATEGORIES, genes_from_terms, terms_array
 from physics.kick import Kick
+from physics.pitch import (
+    HALFWAY_M,
+    PENALTY_AREA_DEPTH_M,
+    PENALTY_AREA_HALF_WIDTH_M,
+    PITCH_HALF_WIDTH_M,
+)
 from physics.player import PlayerProfile
 from physics.realism.league import set_piece
 from physics.scenario import Scenario
 
-PENALTY_AREA_DEPTH_M = 16.5
-PENALTY_AREA_HALF_WIDTH_M = 20.16
-PITCH_HALF_WIDTH_M = 34.0
-MAX_X_M = 52.5  # the halfway line of a 105 m pitch
+MAX_X_M = HALFWAY_M
 MIN_SPACING_M = 0.1
 MAX_SPOTS = 20_000
-DEFAULT_REGION = (17.0, 35.0, -34.0, 34.0)
+DEFAULT_REGION = (17.0, 35.0, -PITCH_HALF_WIDTH_M, PITCH_HALF_WIDTH_M)
 BLOCK = 8  # spots per task: one cold start, then warm starts along the row
 COLD_GENERATIONS = 40
 WARM_GENERATIONS = 20
@@ -401,12 +405,16 @@ def heat_map_png(rows: list[dict], settings: Settings) -> bytes:
     ax.plot([-PENALTY_AREA_HALF_WIDTH_M, -PENALTY_AREA_HALF_WIDTH_M, PENALTY_AREA_HALF_WIDTH_M,
              PENALTY_AREA_HALF_WIDTH_M], [0, PENALTY_AREA_DEPTH_M, PENALTY_AREA_DEPTH_M, 0],
             **white)
-    ax.plot([-9.16, -9.16, 9.16, 9.16], [0, 5.5, 5.5, 0], **white)  # goal area
+    ax.plot([-P.GOAL_AREA_HALF_WIDTH_M, -P.GOAL_AREA_HALF_WIDTH_M, P.GOAL_AREA_HALF_WIDTH_M,
+             P.GOAL_AREA_HALF_WIDTH_M], [0, P.GOAL_AREA_DEPTH_M, P.GOAL_AREA_DEPTH_M, 0],
+            **white)  # goal area
     t = np.linspace(math.radians(37), math.radians(143), 60)
-    ax.plot(9.15 * np.cos(t), 11 + 9.15 * np.sin(t), **white)  # the penalty arc
+    r = P.CIRCLE_RADIUS_M
+    ax.plot(r * np.cos(t), P.PENALTY_MARK_M + r * np.sin(t), **white)  # the penalty arc
     t = np.linspace(0, math.pi, 60)
-    ax.plot(9.15 * np.cos(t), MAX_X_M - 9.15 * np.sin(t), **white)  # the centre circle's half
-    ax.plot([-3.66, 3.66], [-0.4, -0.4], color="white", lw=5)  # the goal
+    ax.plot(r * np.cos(t), MAX_X_M - r * np.sin(t), **white)  # the centre circle's half
+    ax.plot([-P.GOAL_HALF_WIDTH_M, P.GOAL_HALF_WIDTH_M], [-0.4, -0.4], color="white",
+            lw=5)  # the goal
     ax.set_xlim(-half_w - 1, half_w + 1)
     ax.set_ylim(min(MAX_X_M, max(36.0, xs.max() + 2)) + 1, -2)  # goal line at the top
     ax.set_aspect("equal")

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from physics import schema
+from physics import limits, schema
 from physics.coaching import monitors
 from physics.coaching.formats import rounded
 from physics.flight import Flight, simulate
@@ -133,20 +133,23 @@ def spin_from_contact(speed_mps: float, launch_deg: float, left_cm: float, up_cm
 
 def check_terms(t: LaunchTerms) -> None:
     """Raise KickError for a kick no player can strike."""
+    k = limits.KICK  # the one table (physics/limits.py)
+    top_mps = k.speed_kmh.hi / 3.6
     if not t.speed_mps > 0:
         raise KickError(f"speed must be positive, got {t.speed_mps:g} m/s")
-    if t.speed_mps > 60:
-        raise KickError(f"speed {t.speed_mps:g} m/s is beyond any human kick (60 m/s)")
-    if not -90 < t.launch_deg < 90:
-        raise KickError(f"launch_deg must lie in (-90, 90), got {t.launch_deg:g}")
-    if not -90 <= t.azimuth_deg <= 90:
-        raise KickError(f"azimuth_deg must lie in [-90, 90], got {t.azimuth_deg:g}")
+    if t.speed_mps > top_mps:
+        raise KickError(f"speed {t.speed_mps:g} m/s is beyond any human kick ({top_mps:g} m/s)")
+    for name, value, allowed in (("launch_deg", t.launch_deg, k.launch_deg),
+                                 ("azimuth_deg", t.azimuth_deg, k.aim_deg),
+                                 ("rifle_deg", t.rifle_deg, limits.RIFLE_DEG)):
+        if not allowed.contains(value):
+            lo, hi = ("(" if allowed.lo_open else "["), (")" if allowed.hi_open else "]")
+            raise KickError(f"{name} must lie in {lo}{allowed.lo:g}, {allowed.hi:g}{hi}, "
+                            f"got {value:g}")
     if t.spin_rpm < 0:
         raise KickError(f"spin_rpm must not be negative, got {t.spin_rpm:g}")
-    if t.spin_rpm > 3000:
-        raise KickError(f"spin_rpm {t.spin_rpm:g} is beyond any kick (3000 rpm)")
-    if not -90 <= t.rifle_deg <= 90:
-        raise KickError(f"rifle_deg must lie in [-90, 90], got {t.rifle_deg:g}")
+    if t.spin_rpm > k.spin_rpm.hi:
+        raise KickError(f"spin_rpm {t.spin_rpm:g} is beyond any kick ({k.spin_rpm.hi:g} rpm)")
 
 
 def _cell(row: dict, name: str) -> float | None:

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from physics.files import ASSETS_DIR
+from physics.pitch import GOAL_HALF_WIDTH_M, PITCH_HALF_WIDTH_M, WALL_DISTANCE_M
 
 REALISM_DIR = ASSETS_DIR / "realism"
 SHOTS_CSV = REALISM_DIR / "shots_2004_2016.csv"
@@ -29,7 +30,7 @@ STATSBOMB = {
     "post": WOODWORK, "woodwork": WOODWORK,
 }
 MAX_DISTANCE_M = 60.0  # a direct free kick from beyond is not a shot on goal
-MAX_LATERAL_M = 34.0  # half a 68 m pitch
+MAX_LATERAL_M = PITCH_HALF_WIDTH_M
 MAX_ROWS = 100_000
 MAX_BYTES = 20_000_000
 REQUIRED = ("id", "lateral_m", "distance_m")
@@ -62,7 +63,7 @@ class Shots:
     @property
     def angle_deg(self) -> np.ndarray:
         """The angle the goal mouth (7.32 m) subtends at each ball."""
-        half = 3.66
+        half = GOAL_HALF_WIDTH_M
         a = np.arctan2(self.lateral_m + half, self.distance_m)
         b = np.arctan2(self.lateral_m - half, self.distance_m)
         return np.degrees(np.abs(a - b))
@@ -118,7 +119,7 @@ def _parse_rows(text: str, need_outcome: bool, source: str) -> tuple[Shots, list
                 raise ValueError(f"id {sid[:40]!r} appears twice")
             y = _number(row.get("lateral_m") or "", "lateral_m", -MAX_LATERAL_M, MAX_LATERAL_M)
             x = _number(row.get("distance_m") or "", "distance_m", 0.0, MAX_DISTANCE_M)
-            if math.hypot(x, y) < 9.15:
+            if math.hypot(x, y) < WALL_DISTANCE_M:
                 raise ValueError("the ball is nearer the goal than a wall may stand (9.15 m)")
             code = -1
             raw = (row.get("outcome") or "").strip()

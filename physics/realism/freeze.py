@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from physics.pitch import GOAL_HALF_WIDTH_M, WALL_DISTANCE_M
 from physics.realism.data import FREEZE_CSV, SHOTS_CSV
 from physics.scenario import PLAYER_WIDTH_M
 
@@ -24,7 +25,7 @@ WALL_MAX_M = 13.0  # defenders further from the ball are not in the wall
 # man posted apart, a marker): the shape is read from the longest chain.
 CHAIN_GAP_M = 1.5
 HALF_BODY_M = PLAYER_WIDTH_M / 2  # half a player's shoulder width
-GOAL_HALF_M = 3.66
+GOAL_HALF_M = GOAL_HALF_WIDTH_M
 
 
 @dataclass(frozen=True)
@@ -119,10 +120,10 @@ def summary(setups: list[SetUp]) -> dict:
         "frames": len(setups),
         "wall_distance_m": {"median": float(np.median(walls)), "min": float(walls.min()),
                             "max": float(walls.max()),
-                            "share_closer_than_9_15": float(np.mean(walls < 9.15))},
+                            "share_closer_than_9_15": float(np.mean(walls < WALL_DISTANCE_M))},
         "wall_nearest_m": {"median": float(np.median(nearest)), "min": float(nearest.min()),
                            "max": float(nearest.max()),
-                           "share_closer_than_9_15": float(np.mean(nearest < 9.15))},
+                           "share_closer_than_9_15": float(np.mean(nearest < WALL_DISTANCE_M))},
         "wall_players": {"median": float(np.median(players)), "min": int(players.min()),
                          "max": int(players.max()),
                          "central_median": float(np.median(central)),

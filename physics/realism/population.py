@@ -46,6 +46,7 @@ from physics.core import tracking as T
 from physics.flight import fly_on
 from physics.keeper import Keeper, KeeperProfile
 from physics.kick import Kick
+from physics.pitch import GOAL_HALF_WIDTH_M, WALL_DISTANCE_M
 from physics.player import Scatter
 from physics.realism.data import CLASSES, GOAL, SAVED, Shots
 from physics.scenario import PLAYER_WIDTH_M, Scenario
@@ -85,7 +86,7 @@ class KickType:
     ladder_mps: tuple[float, ...] = (25.0,)
 
 
-GOAL_HALF_M = 3.66
+GOAL_HALF_M = GOAL_HALF_WIDTH_M
 # Where takers aim, read from where real free kicks cross the line (the shared
 # StatsBomb shots, docs/realism.md): the 73 goals cross at a median height of
 # 1.46 m (saved shots 1.19 m), and land a median 2.65 m from the goal's centre
@@ -146,7 +147,7 @@ def spot_scenario(base: Scenario, distance_m: float, across_m: float,
                                                jump_s=None))
     s = s.replace(keeper=keeper)
     s = free_kick_from(s, (distance_m, across_m),
-                       wall_distance_m=wall.distance_m if wall else 9.15,
+                       wall_distance_m=wall.distance_m if wall else WALL_DISTANCE_M,
                        wall_players=wall.players(distance_m, across_m) if wall else None,
                        **({"wall_spacing_m": wall.spacing_m,
                            "wall_outside_post_m": wall.outside_post_m} if wall else {}))

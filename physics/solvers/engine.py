@@ -19,6 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
+from physics import limits
 from physics.chance import Robustness
 from physics.core import layout
 from physics.flight import BatchResult, Flight, simulate
@@ -26,10 +27,11 @@ from physics.kick import Kick
 from physics.scenario import Scenario
 
 # Ceilings on any budget, whoever asks (CLI, scenario, app): a solve that could
-# run for days, or allocate without bound, is refused with the limit named.
-MAX_EVALUATIONS = 5_000_000
-MAX_GENERATIONS = 200_000
-MAX_SECONDS = 3600.0
+# run for days, or allocate without bound, is refused with the limit named. One
+# table holds them (physics/limits.py).
+MAX_EVALUATIONS = limits.MAX_EVALUATIONS
+MAX_GENERATIONS = limits.MAX_GENERATIONS
+MAX_SECONDS = limits.MAX_SOLVE_SECONDS
 
 
 class SolverError(ValueError):

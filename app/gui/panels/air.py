@@ -15,8 +15,10 @@ import viser
 from app.gui.state import AppState
 from app.gui.worker import Worker
 from physics import aero
+from physics import limits as L
 from physics.atmosphere import VENUES, Conditions
 from physics.ball import BallType, load_ball, shipped_balls
+from physics.limits import span
 from physics.scenario import ScenarioError
 
 CUSTOM = "custom"
@@ -65,10 +67,10 @@ class AirPanel:
                      "crossed the goal line or landed (docs/validation.md)")
             ball_note = gui.add_markdown("")
             venue = gui.add_dropdown("Venue", [*VENUES, CUSTOM], initial_value=CUSTOM)
-            altitude = gui.add_slider("Altitude (m)", 0.0, 4000.0, 10.0, 0.0)
-            temperature = gui.add_slider("Temperature (degC)", -10.0, 40.0, 0.5, 15.0)
-            humidity = gui.add_slider("Humidity (%)", 0.0, 100.0, 1.0, 50.0)
-            spin_decay = gui.add_slider("Spin decay tau (s)", 0.0, 60.0, 1.0, 0.0,
+            altitude = gui.add_slider("Altitude (m)", *span(L.ALTITUDE), 10.0, 0.0)
+            temperature = gui.add_slider("Temperature (degC)", *span(L.TEMPERATURE), 0.5, 15.0)
+            humidity = gui.add_slider("Humidity (%)", *span(L.HUMIDITY), 1.0, 50.0)
+            spin_decay = gui.add_slider("Spin decay tau (s)", *span(L.SPIN_DECAY), 1.0, 0.0,
                                         hint="0: the spin stays constant, as in the paper")
             compare = gui.add_checkbox("Overlay the other model", False,
                                        hint="fly the shown kick with the other model too")

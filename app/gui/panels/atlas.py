@@ -25,10 +25,11 @@ from app.gui.worker import Worker
 from app.web.rate import RateLimit
 from physics.coaching import atlas
 from physics.keeper import NO_KEEPER
+from physics.pitch import PITCH_HALF_WIDTH_M
 
 SPACINGS = {"3 m (about a minute)": 3.0, "2 m (a few minutes)": 2.0,
             "1 m (slow: many minutes)": 1.0}
-WIDTHS = {"in front of goal (up to 20 m across)": 20.0, "the whole width": 34.0}
+WIDTHS = {"in front of goal (up to 20 m across)": 20.0, "the whole width": PITCH_HALF_WIDTH_M}
 MAX_PATH_CHARS = 300
 
 

@@ -31,6 +31,8 @@ from physics.coaching.session import (
 )
 from physics.flight import Flight
 from physics.kick import KickError, LaunchTerms
+from physics.limits import CONTACT_CM, span
+from physics.limits import ENTERED as E
 
 PICTURE_SIZE = (720, 1280)  # height, width
 # One session in the app, however it was built (uploads, kicks by hand): every kick
@@ -73,31 +75,31 @@ class CoachingPanel:
         self.recorder = None  # app/gui/panels/squad.py's Recorder: saves what is accepted
         gui = server.gui
         with gui.add_folder("Measured kicks", expand_by_default=False):
-            speed = TypedNumber(gui, "Ball speed (km/h)", 95.0, 10.0, 200.0, decimals=1,
+            speed = TypedNumber(gui, "Ball speed (km/h)", 95.0, *span(E.speed_kmh), decimals=1,
                                 too_low="is slower than a free kick",
                                 too_high="is faster than any human kick")
-            launch = TypedNumber(gui, "Launch (deg)", 15.0, -10.0, 60.0, decimals=1,
+            launch = TypedNumber(gui, "Launch (deg)", 15.0, *span(E.launch_deg), decimals=1,
                                  unit="°", too_low="would go into the ground",
                                  too_high="is steeper than any free kick")
-            azimuth = TypedNumber(gui, "Aim (deg)", 0.0, -45.0, 45.0, decimals=1, unit="°",
+            azimuth = TypedNumber(gui, "Aim (deg)", 0.0, *span(E.aim_deg), decimals=1, unit="°",
                                   hint="from the line to the target: to the kicker's left "
                                        "above 0, right below 0",
                                   too_low="is too far right to be a kick at goal",
                                   too_high="is too far left to be a kick at goal")
-            spin = TypedNumber(gui, "Spin (rpm)", 500.0, 0.0, 3000.0, decimals=0,
+            spin = TypedNumber(gui, "Spin (rpm)", 500.0, *span(E.spin_rpm), decimals=0,
                                too_low="cannot be negative",
                                too_high="is more spin than any kick")
-            tilt = TypedNumber(gui, "Spin axis (deg)", 90.0, -180.0, 180.0, decimals=0,
+            tilt = TypedNumber(gui, "Spin axis (deg)", 90.0, *span(E.axis_tilt_deg), decimals=0,
                                unit="°", hint="0 backspin (floats), 90 curls left, -90 curls "
                                               "right, 180 topspin (dips)",
                                too_low="goes round past -180", too_high="goes round past 180")
             use_contact = gui.add_checkbox("Spin from the contact point", False,
                                            hint="when the launch monitor gives no spin")
-            contact_left = TypedNumber(gui, "Contact left of centre (cm)", 0.0, -11.0, 11.0,
+            contact_left = TypedNumber(gui, "Contact left of centre (cm)", 0.0, *span(CONTACT_CM),
                                        decimals=1, hint="seen from behind the ball; right of "
                                                         "centre below 0",
                                        too_low="is off the ball", too_high="is off the ball")
-            contact_up = TypedNumber(gui, "Contact above centre (cm)", 0.0, -11.0, 11.0,
+            contact_up = TypedNumber(gui, "Contact above centre (cm)", 0.0, *span(CONTACT_CM),
                                      decimals=1, too_low="is off the ball",
                                      too_high="is off the ball")
             add = gui.add_button("Add measured kick", icon=viser.Icon.PLUS)

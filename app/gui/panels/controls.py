@@ -21,15 +21,18 @@ from app.gui.view import add_plot
 from app.gui.worker import Worker
 from app.web import viser_internals as vi
 from app.web.guard import TypedNumber, add_inline_note
-from physics import schema
+from physics import limits
+from physics import limits as L
 from physics.kick import LaunchTerms
+from physics.limits import MAX_GENERATIONS, span
+from physics.limits import WHAT_IF as W
 from physics.player import PlayerProfile, load_player, shipped_players
 from physics.scenario import SCENARIOS_DIR, Scenario, ScenarioError, load, shipped_names
-from physics.schema import MAX_GENERATIONS
+from physics.schema import finite
 from physics.solvers import METHODS
 
 NO_PLAYER = "none (the scenario's ranges)"
-MAX_SEED = schema.MAX_SEED
+MAX_SEED = limits.MAX_SEED
 OBJECTIVES = {"needle: hit the target": "needle", "forgiving: most likely to score": "forgiving"}
 
 SLOW_MOTION = {"real time": 1.0, "1/2 speed": 0.5, "1/4 speed": 0.25, "1/10 speed": 0.1}
@@ -113,19 +116,20 @@ class ControlPanel:
             target_z = noted(gui.add_slider("Target height (m)", 0.0, s.goal_height_m, 0.01,
                                             s.target_m[2]))
             wall_on = gui.add_checkbox("Wall", s.wall is not None)
-            wall_distance = noted(gui.add_slider("Wall distance (m)", 3.0, 20.0, 0.05, 9.15))
+            wall_distance = noted(gui.add_slider("Wall distance (m)", *span(L.WALL_DISTANCE), 0.05,
+                                                   L.WALL_DISTANCE_DEFAULT_M))
             wall_offset = noted(gui.add_slider(
                 "Wall offset (m)", -5.0, 5.0, 0.05, 0.0,
                 hint="sideways along the wall: to the kicker's left below 0, right above 0"))
-            wall_width = noted(gui.add_slider("Wall width (m)", 0.5, 6.0, 0.05, 2.2))
-            wall_height = noted(gui.add_slider("Wall height (m)", 1.0, 2.6, 0.01, 1.85))
-            wall_yaw = noted(gui.add_slider("Wall yaw (deg)", -60.0, 60.0, 1.0, 0.0,
+            wall_width = noted(gui.add_slider("Wall width (m)", *span(L.WALL_WIDTH), 0.05, 2.2))
+            wall_height = noted(gui.add_slider("Wall height (m)", *span(L.WALL_HEIGHT), 0.01, 1.85))
+            wall_yaw = noted(gui.add_slider("Wall yaw (deg)", *span(L.WALL_YAW), 1.0, 0.0,
                                             hint="0 faces the ball"))
             resolve = gui.add_checkbox("Solve on release", True,
                                        hint="moving the target, wall or ball solves the new "
                                             "situation when you let go")
         with gui.add_folder("Ball & scenario", expand_by_default=False):
-            ball_x = noted(gui.add_slider("Ball x (m)", 8.0, 40.0, 0.1, s.ball_position_m[0],
+            ball_x = noted(gui.add_slider("Ball x (m)", *span(L.BALL_X), 0.1, s.ball_position_m[0],
                                           hint="distance out from the goal line"))
             ball_y = noted(gui.add_slider(
                 "Ball y (m)", -30.0, 30.0, 0.1, s.ball_position_m[1],
@@ -145,15 +149,15 @@ class ControlPanel:
             whatif_on = gui.add_checkbox("Fly my kick", False,
                                          hint="starts from the solved kick; change it and see")
             whatif_note = gui.add_markdown("")
-            speed = noted(gui.add_slider("Speed (km/h)", 36.0, 150.0, 0.5, 97.0))
-            launch = noted(gui.add_slider("Launch (deg)", -5.0, 45.0, 0.1, 14.0))
+            speed = noted(gui.add_slider("Speed (km/h)", *span(W.speed_kmh), 0.5, 97.0))
+            launch = noted(gui.add_slider("Launch (deg)", *span(W.launch_deg), 0.1, 14.0))
             azimuth = noted(gui.add_slider(
-                "Aim (deg)", -25.0, 25.0, 0.1, 2.0,
+                "Aim (deg)", *span(W.aim_deg), 0.1, 2.0,
                 hint="from the line to the target: to the kicker's left above 0, right "
                      "below 0"))
-            spin = noted(gui.add_slider("Spin (rpm)", 0.0, 1500.0, 10.0, 550.0))
+            spin = noted(gui.add_slider("Spin (rpm)", *span(W.spin_rpm), 10.0, 550.0))
             tilt = noted(gui.add_slider(
-                "Spin axis (deg)", -180.0, 180.0, 1.0, 90.0,
+                "Spin axis (deg)", *span(W.axis_tilt_deg), 1.0, 90.0,
                 hint="0 backspin (floats), 90 curls left, -90 curls right, 180 topspin "
                      "(dips)"))
         with gui.add_folder("Advanced", expand_by_default=False):
@@ -418,15 +422,6 @@ def on_slider(handle, value: float) -> float:
         decimals = max(0, -int(math.floor(math.log10(step)))) if step < 1 else 0
         v = round(float(np.clip(v, handle.min, handle.max)), decimals + 1)
     return v
-
-
-def finite(value: object) -> bool:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return False
-    try:
-        return math.isfinite(value)
-    except OverflowError:  # an integer beyond any float
-        return False
 
 
 def solver_settings_problem(objective: object, method: object, generations: object,
