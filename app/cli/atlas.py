@@ -27,6 +27,22 @@ def region(text: str) -> tuple[float, float, float, float]:
                                          f"got {text[:60]!r}") from None
 
 
+# The library names its settings as a coach reads them; here they are the flags.
+FLAGS = {"region": "--region", "spacing_m": "--spacing", "out": "--out",
+         "scheduler": "--scheduler"}
+
+
+def flag_words(exc) -> str:
+    """An AtlasError's message with each setting's name turned into its flag."""
+    from physics.coaching import atlas
+
+    text = str(exc)
+    if exc.field is not None:
+        for field, words in atlas.FIELDS.items():
+            text = text.replace(words, FLAGS[field])
+    return text
+
+
 def add_atlas_parser(sub) -> None:
     p = sub.add_parser("atlas", help="a player's chance of scoring from every spot (on Dask)")
     p.add_argument("--player", required=True,
@@ -87,7 +103,7 @@ def run_atlas(args: argparse.Namespace) -> int:
         rows = atlas.run(scenario, player, settings, store, workers=workers,
                          scheduler=args.scheduler, progress=progress_line())
     except atlas.AtlasError as exc:
-        raise UsageError(str(exc)) from None
+        raise UsageError(flag_words(exc)) from None
     if sys.stderr.isatty():
         sys.stderr.write("\n")
     best = max(rows, key=lambda r: r["p_goal"])

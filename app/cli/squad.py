@@ -71,7 +71,11 @@ def run_players(args: argparse.Namespace) -> int:
                 db.save_player(profile, replace=args.replace)
                 print(f"added {profile.name!r} to the squad ({db.path})")
             elif command == "remove":
-                n = db.remove_player(args.name, with_history=args.with_history)
+                try:
+                    n = db.remove_player(args.name, with_history=args.with_history)
+                except ClubError as exc:  # the library names the setting; this, the flag
+                    raise ClubError(str(exc).replace("(with_history)",
+                                                     "(add --with-history)")) from None
                 print(f"removed {args.name!r}" + (f" and {n} session(s)" if n else ""))
         except ClubError as exc:
             raise UsageError(str(exc)) from None

@@ -32,8 +32,10 @@ from physics.scenario import load
 START_SOLVE_WAIT_S = 120.0
 
 
-@dataclass
+@dataclass(kw_only=True)
 class App:
+    """The running app, built whole by `build_app`: every part by name."""
+
     server: viser.ViserServer
     state: AppState
     scene: Scene
@@ -44,14 +46,14 @@ class App:
     coaching: CoachingPanel
     worker: Worker
     animator: Animator
-    guard: GuiGuard | None = None  # what clients send, checked before viser applies it
-    solve_limit: RateLimit | None = None  # Solve presses per screen
-    keeper: KeeperPanel | None = None  # Keeper & wall
-    atlas_panel: AtlasPanel | None = None  # Atlas
-    squad: object | None = None  # app.gui.panels.squad.SquadPanel: the squad database's panel
-    framing: Framing | None = None  # camera presets and the panel's place, per screen
-    roles: Roles | None = None  # the player view and the coach's lock, enforced here
-    player_views: PlayerViews | None = None  # each screen's own controls
+    guard: GuiGuard  # what clients send, checked before viser applies it
+    solve_limit: RateLimit  # Solve presses per screen
+    keeper: KeeperPanel  # Keeper & wall
+    atlas_panel: AtlasPanel  # Atlas
+    squad: object | None  # app.gui.panels.squad.SquadPanel, None without a database
+    framing: Framing  # camera presets and the panel's place, per screen
+    roles: Roles  # the player view and the coach's lock, enforced here
+    player_views: PlayerViews  # each screen's own controls
 
     def notify_all(self, title: str, body: str) -> None:
         for client in self.server.get_clients().values():
@@ -92,10 +94,10 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     panels = Panels(solve_button, stop_button, progress, status, plot, result, picture,
                     robustness)
     view = View(server, scene, panels)
-    app_ref: dict[str, App] = {}
 
-    def notify(title: str, body: str) -> None:
-        app_ref["app"].notify_all(title, body)
+    def notify(title: str, body: str) -> None:  # every screen (App.notify_all's words)
+        for client in server.get_clients().values():
+            client.add_notification(title, body, auto_close_seconds=6.0, color="red")
 
     worker = Worker(state, view, notify)
 
@@ -118,37 +120,29 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     controls = ControlPanel(server, state, worker, notify_client, scenarios_dir, set_camera)
     air = AirPanel(server, state, worker, notify_client)
     controls.listeners.append(air.sync)  # a picked scenario brings its own air
-    worker.comparison_note = air.c.comparison
     coaching = CoachingPanel(server, state, worker, controls, notify_client)
-    worker.session_note = coaching.c.note
     keeper = KeeperPanel(server, state, worker, notify_client)
     controls.listeners.append(keeper.sync)  # a picked scenario brings its own keeper and wall
     atlas_panel = AtlasPanel(server, state, worker, notify_client)
-    worker.atlas_panel = atlas_panel
 
     def after_move() -> None:  # the worker moved the ball (an atlas tap)
         controls.sync_from_scenario()
         for sync in controls.listeners:
             sync()
 
-    worker.on_moved = after_move
+    view.connect(comparison_note=air.c.comparison, session_note=coaching.c.note,
+                 atlas_panel=atlas_panel, follow_ball=after_move)
     animator = Animator(state, scene)
     animator.on_frame.append(framing.follow)  # the follow camera rides with the ball
     animator.note = keeper.c.shot
-    app = App(server, state, scene, view, panels, controls, air, coaching, worker, animator,
-              guard)
-    app.keeper = keeper
-    app.framing = framing
-    app.atlas_panel = atlas_panel
-    app_ref["app"] = app
+    squad_panel = None
     if squad is not None or join_url is not None:
         from app.gui.panels.squad import SquadPanel
 
-        app.squad = SquadPanel(server, state, controls, coaching, squad, notify_client,
-                               join_url, worker)
+        squad_panel = SquadPanel(server, state, controls, coaching, squad, notify_client,
+                                 join_url, worker)
 
     solve_limit = RateLimit(**SOLVE)
-    app.solve_limit = solve_limit
 
     def on_solve(event) -> None:
         if not solve_limit.allow(event.client_id):
@@ -182,8 +176,10 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     # After every panel: the roles wrap the handlers they registered, the guard's too.
     vi.install_filters(server, guard, roles)
     player_views = PlayerViews(server, state, roles, view, framing, worker, coaching)
-    app.roles = roles
-    app.player_views = player_views
+    app = App(server=server, state=state, scene=scene, view=view, panels=panels,
+              controls=controls, air=air, coaching=coaching, worker=worker, animator=animator,
+              guard=guard, solve_limit=solve_limit, keeper=keeper, atlas_panel=atlas_panel,
+              squad=squad_panel, framing=framing, roles=roles, player_views=player_views)
 
     @server.on_client_connect
     def _(client: viser.ClientHandle) -> None:

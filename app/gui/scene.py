@@ -54,7 +54,7 @@ def atlas_image(rows: list[dict], spacing_m: float):
     """(RGBA image, centre (x, y), (width, height) in m) of the atlas's spots: the
     image lies in the grass's plane, its columns along +x, its first row at +y;
     no spot (the penalty area, spots not done yet) is transparent."""
-    from physics.coaching.atlas import colors_for
+    from physics.coaching.colour import colors_for
 
     xs = np.array([r["x_m"] for r in rows])
     ys = np.array([r["y_m"] for r in rows])
@@ -373,8 +373,10 @@ class Figures:
         self.wall_jump.position = (0.0, 0.0, float(rise_m))
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Scene:
+    """Every handle of the 3-D scene, made once by `Scene.build` and passed whole."""
+
     server: viser.ViserServer
     goal: viser.SceneNodeHandle
     net: viser.LineSegmentsHandle
@@ -392,13 +394,13 @@ class Scene:
     session_lines: viser.LineSegmentsHandle
     posts: tuple[viser.CylinderHandle, viser.CylinderHandle, viser.CylinderHandle]
     figures: Figures
-    atlas: viser.ImageHandle | None = None
-    ball_spin: viser.FrameHandle | None = None  # the ball's own turning (the seams)
-    ball_shadow: viser.MeshHandle | None = None
-    best_shadow: viser.LineSegmentsHandle | None = None
-    wall_label: viser.LabelHandle | None = None  # "9.15 m" between the ball and the wall
-    wall_gauge: viser.LineSegmentsHandle | None = None
-    speed_label: viser.LabelHandle | None = None  # the shown kick's speed at the line
+    atlas: viser.ImageHandle  # the atlas laid flat on the grass
+    ball_spin: viser.FrameHandle  # the ball's own turning (the seams)
+    ball_shadow: viser.MeshHandle
+    best_shadow: viser.LineSegmentsHandle
+    wall_label: viser.LabelHandle  # "9.15 m" between the ball and the wall
+    wall_gauge: viser.LineSegmentsHandle
+    speed_label: viser.LabelHandle  # the shown kick's speed at the line
     dots: tuple[np.ndarray, np.ndarray] | None = None  # the copies' crossings, colours
     dot_listeners: list = dataclasses.field(default_factory=list)
 
@@ -473,21 +475,19 @@ class Scene:
             sc.add_cylinder("/goal/crossbar", radius=0.06, height=1.0, color=WHITE,
                             wxyz=bar_wxyz),
         )
-        scene = Scene(server, goal, net, markings, wall, target, target_drag, ball, arrows,
-                      best_line, manual_line, compare_line, cloud, ellipse, session_lines,
-                      posts, Figures.build(sc))
         # The atlas: an image laid flat on the grass, one square per spot coloured by
         # P(goal). (Point sprites would face the camera and stand up like boards in
         # the views from behind the ball.)
-        scene.ball_spin = ball_spin
-        scene.ball_shadow = ball_shadow
-        scene.best_shadow = best_shadow
-        scene.wall_gauge = wall_gauge
-        scene.wall_label = wall_label
-        scene.speed_label = speed_label
-        scene.atlas = sc.add_image("/atlas/map", np.zeros((2, 2, 4), np.uint8), 1.0, 1.0,
-                                   format="png", cast_shadow=False, receive_shadow=False,
-                                   position=(0.0, 0.0, 0.008), visible=False)
+        atlas = sc.add_image("/atlas/map", np.zeros((2, 2, 4), np.uint8), 1.0, 1.0,
+                             format="png", cast_shadow=False, receive_shadow=False,
+                             position=(0.0, 0.0, 0.008), visible=False)
+        scene = Scene(server=server, goal=goal, net=net, markings=markings, wall=wall,
+                      target=target, target_drag=target_drag, ball=ball, arrows=arrows,
+                      best_line=best_line, manual_line=manual_line, compare_line=compare_line,
+                      cloud=cloud, ellipse=ellipse, session_lines=session_lines, posts=posts,
+                      figures=Figures.build(sc), atlas=atlas, ball_spin=ball_spin,
+                      ball_shadow=ball_shadow, best_shadow=best_shadow, wall_label=wall_label,
+                      wall_gauge=wall_gauge, speed_label=speed_label)
         scene.set_scenario(s)
         return scene
 
@@ -522,8 +522,6 @@ class Scene:
     def set_wall_gauge(self, s: Scenario) -> None:
         """The distance from the ball to the wall, on the grass: a line and its length
         (9.15 m by law)."""
-        if self.wall_label is None:
-            return
         if s.wall is None:
             self.wall_label.visible = False
             self.wall_gauge.visible = False
@@ -553,14 +551,11 @@ class Scene:
         speed where it crosses the goal line."""
         if flight is None:
             self.best_line.points = np.zeros((1, 2, 3), np.float32)
-            if self.best_shadow is not None:
-                self.best_shadow.visible = False
-                self.speed_label.visible = False
+            self.best_shadow.visible = False
+            self.speed_label.visible = False
             return
         self.best_line.points = flight_segments(flight)
         self.best_line.colors = trail_colors(flight)
-        if self.best_shadow is None:
-            return
         self.best_shadow.points = shadow_segments(flight)
         self.best_shadow.visible = True
         crossing = flight.crossing()
@@ -641,11 +636,9 @@ class Scene:
         turned_rad is how far it has turned about its spin axis (axis, or the spin's)
         since the strike."""
         self.ball.position = tuple(float(x) for x in position_m)
-        if self.ball_spin is not None:
-            self.ball_spin.wxyz = axis_angle(spin_rad_s if axis is None else axis,
-                                             turned_rad)
-            self.ball_shadow.position = (float(position_m[0]), float(position_m[1]),
-                                         LINE_Z_M + 0.003)
+        self.ball_spin.wxyz = axis_angle(spin_rad_s if axis is None else axis, turned_rad)
+        self.ball_shadow.position = (float(position_m[0]), float(position_m[1]),
+                                     LINE_Z_M + 0.003)
         v = np.asarray(velocity_mps, dtype=np.float32)
         w = np.asarray(spin_rad_s, dtype=np.float32)
         speed = float(np.linalg.norm(v))

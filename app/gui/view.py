@@ -88,6 +88,13 @@ class View:
         self.solving = False
         self.pending = False  # a solve on release is due (the worker sets it)
         self.situation_note = None  # Target & wall's words for its signed sliders (controls)
+        # The other panels' places the view writes, handed over once by `connect`
+        # (the panels are built after the view and the worker they talk to).
+        self.comparison_note: viser.GuiMarkdownHandle | None = None  # Air: the two models
+        self.session_note: viser.GuiMarkdownHandle | None = None  # Measured kicks
+        self.demo_note: viser.GuiMarkdownHandle | None = None  # Demo (the controls)
+        self.atlas_panel = None  # app.gui.panels.atlas.AtlasPanel: its toggle and progress
+        self._follow_ball: Callable[[], None] | None = None  # the sliders follow the ball
         self._scenario: Scenario | None = None
         self._card: rc.Card | None = None
         self._card_source = ""
@@ -103,6 +110,32 @@ class View:
         self.ghost = server.scene.add_line_segments(
             GHOST_LINE, np.zeros((1, 2, 3), np.float32), GHOST_COLOR, thickness=2.0,
             thickness_units="screen", visible=False)
+
+    def connect(self, *, comparison_note: viser.GuiMarkdownHandle,
+                session_note: viser.GuiMarkdownHandle, atlas_panel,
+                follow_ball: Callable[[], None]) -> None:
+        """The panels' places the worker's results go (app/gui/main.py, once)."""
+        self.comparison_note = comparison_note
+        self.session_note = session_note
+        self.atlas_panel = atlas_panel
+        self._follow_ball = follow_ball
+
+    def follow_ball(self) -> None:
+        """The panels' sliders follow a ball the worker moved (an atlas tap, the demo)."""
+        if self._follow_ball is not None:
+            self._follow_ball()
+
+    def say_demo(self, text: str) -> None:
+        if self.demo_note is not None:
+            self.demo_note.content = text
+
+    def atlas_shown(self) -> bool:
+        """Whether the coach wants the atlas layer on the pitch."""
+        return self.atlas_panel is None or self.atlas_panel.show.value is True
+
+    def atlas_progress(self, job) -> None:
+        if self.atlas_panel is not None:
+            self.atlas_panel.progress(job)
 
     def attach_advanced(self, plot: viser.GuiUplotHandle,
                         details: viser.GuiMarkdownHandle) -> None:
@@ -160,8 +193,8 @@ class View:
         self.ghost_flight = flight
         show_flight(self.ghost, flight)
 
-    def show_comparison(self, flight: Flight | None, note: viser.GuiMarkdownHandle | None,
-                        text: str) -> None:
+    def show_comparison(self, flight: Flight | None, text: str) -> None:
+        note = self.comparison_note
         with self.server.atomic():
             self.scene.show_compare(flight)
             if note is not None:
@@ -297,7 +330,8 @@ class View:
             outline = r.ellipse.outline() if r.ellipse is not None else None
             self.scene.show_robustness(r.crossings_m, r.crossing_categories, outline)
 
-    def show_session(self, flown, errors, note) -> None:
+    def show_session(self, flown, errors) -> None:
+        note = self.session_note
         drawn = flown[-MAX_DRAWN_KICKS:]
         with self.server.atomic():
             self.scene.show_session([thin_flight(f.flight) for f in drawn])

@@ -43,21 +43,16 @@ class Worker(threading.Thread):
         self.publishes = 0
         self._last_publish = 0.0
         self.last_result = None
-        self.comparison_note = None  # the Air panel's markdown, set by the app
-        self.session_note = None  # the Measured kicks panel's markdown, set by the app
-        self.atlas_panel = None  # app.gui.panels.atlas.AtlasPanel, set by the app
         self.solved_listeners: list[Callable[[], None]] = []  # called after each solve
         # Called with (fit, problem, client) when a ball calibration ends (app/gui/panels/air.py).
         self.ball_listeners: list[Callable[[object, str | None, object], None]] = []
         self._ball_fit_client = None  # the screen that asked for the calibration
-        self.on_moved = None  # called after the worker itself moved the ball (atlas taps)
         self.resolve_on_release = True  # a moved situation solves itself (Target & wall)
         self._resolve_due: float | None = None  # perf_counter time of a solve on release
         self.resolves = 0  # solves started on release (tests, benchmarks)
         self._solve_version = -1  # the situation the last solve started on
         self.demo_item = None  # app.gui.demo.Item the demo asked to show next
         self.demo_shown = threading.Event()  # set when that item is on screen
-        self.demo_note = None  # the Demo's markdown, set by the controls
         self._demo_solve = False  # the solve running is the demo's (not saved)
         self._video_job: Callable[[], None] | None = None  # app/gui/panels/video.py's next job
 
@@ -210,7 +205,7 @@ class Worker(threading.Thread):
         flown = fly_session(s, Session(kicks, errors), best.kick if best is not None else None)
         # Drawn before it is stored, so whoever sees the new state.flown (an export, a test)
         # also finds the panel already saying it.
-        self.view.show_session(flown, errors, self.session_note)
+        self.view.show_session(flown, errors)
         with self.state.lock:
             self.state.flown = flown
 
@@ -238,13 +233,12 @@ class Worker(threading.Thread):
             flight = self.state.display
             on = self.state.compare_models
         if not on or flight is None:
-            self.view.show_comparison(None, self.comparison_note, "" if not on else
+            self.view.show_comparison(None, "" if not on else
                                       "Solve, or fly a what-if kick, to compare the models.")
             return
         other_model = "paper" if s.aero != "paper" else "measured"
         other = simulate(s.replace(aero=other_model), flight.kick)
-        self.view.show_comparison(other, self.comparison_note,
-                                  comparison_text(s.aero, flight, other_model, other))
+        self.view.show_comparison(other, comparison_text(s.aero, flight, other_model, other))
 
     def do_solve(self) -> None:
         """One solve, whatever the objective: the pipeline of physics/solvers streams
@@ -343,11 +337,9 @@ class Worker(threading.Thread):
                 more = bool(job.todo)
             if more:
                 self.signal("atlas")
-        panel = self.atlas_panel
-        shown = panel is None or panel.show.value is True
+        shown = self.view.atlas_shown()
         self.view.show_atlas(job.rows if shown else None, job.settings.spacing_m)
-        if panel is not None:
-            panel.progress(job)
+        self.view.atlas_progress(job)
 
     def do_atlas_pick(self) -> None:
         """A tapped atlas spot: the ball goes there (standard wall, the keeper's usual
@@ -366,17 +358,13 @@ class Worker(threading.Thread):
         except (ValueError, KeyError, TypeError, KickError) as exc:
             self.notify("Cannot take the kick from there", str(exc)[:200])
             return
-        with self.state.lock:
-            self.state.set_scenario(s)
-            self.state.wall_layout = WallLayout.from_scenario(s)
-        self.view.show_scenario(s)
+        self._move_to(s, follow=False)
         flight = simulate(s, kick)
         with self.state.lock:
             self.state.best = flight
         self.view.show_atlas_kick(s, flight, row)
         self.state.show(flight)
-        if self.on_moved is not None:
-            self.on_moved()  # the panels' sliders follow the ball
+        self.view.follow_ball()  # after the kick is shown: the sliders follow the ball
         self.do_robustness()
 
     def show_demo(self, item) -> None:
@@ -401,44 +389,27 @@ class Worker(threading.Thread):
             self.show_demo(item)
             return
         if item.kind == "restore":  # the demo stopped: the coach's situation again
-            s = item.scenario
-            with self.state.lock:
-                self.state.set_scenario(s)
-                self.state.wall_layout = WallLayout.from_scenario(s)
-            self.view.show_scenario(s)
-            if self.demo_note is not None:
-                self.demo_note.content = "Demo stopped: back to your situation."
-            if self.on_moved is not None:
-                self.on_moved()
+            self._move_to(item.scenario, note="Demo stopped: back to your situation.")
             self.demo_shown.set()
             return
         base = load("default")
         if item.kind == "famous":
             self.cancel.clear()
             s, result = reconstruct(base, item.famous, cancel=self.cancel)
-            with self.state.lock:
-                self.state.set_scenario(s)
-                self.state.wall_layout = WallLayout.from_scenario(s)
-                self.state.best = result.flight
-            self.view.show_scenario(s)
+            self._move_to(s, best=result.flight, follow=False)
             self.view.show_result(s, result, [], "default",
                                   source=f"{item.famous.title} (reconstructed)")
             self.state.show(result.flight)
             note = famous_note(item.famous)
         else:
             s = free_kick_from(base, item.spot).replace(name="demo")
-            with self.state.lock:
-                self.state.set_scenario(s)
-                self.state.wall_layout = WallLayout.from_scenario(s)
-            self.view.show_scenario(s)
+            self._move_to(s, follow=False)
             x, y = item.spot
             where = "central" if abs(y) < 1 else f"{abs(y):.0f} m {'right' if y > 0 else 'left'}"
             note = (f"**Demo: a live solve**, {x:.0f} m out, {where}: the solver finds the kick "
                     "over the wall and past the keeper while you watch.")
-        if self.demo_note is not None:
-            self.demo_note.content = note
-        if self.on_moved is not None:
-            self.on_moved()  # the sliders follow the ball
+        self.view.say_demo(note)
+        self.view.follow_ball()  # the sliders follow the ball
         if item.kind == "live":
             with self.state.lock:
                 if self.state.solving:
@@ -452,6 +423,21 @@ class Worker(threading.Thread):
             finally:
                 self._demo_solve = False
         self.demo_shown.set()
+
+    def _move_to(self, s, *, best=None, note: str | None = None, follow: bool = True) -> None:
+        """The one way the worker moves the situation (an atlas tap, the demo): the state
+        takes the scenario and its wall (and a kick shown with it), the view draws it,
+        says `note` in the demo's words, and the panels' sliders follow the ball."""
+        with self.state.lock:
+            self.state.set_scenario(s)
+            self.state.wall_layout = WallLayout.from_scenario(s)
+            if best is not None:
+                self.state.best = best
+        self.view.show_scenario(s)
+        if note is not None:
+            self.view.say_demo(note)
+        if follow:
+            self.view.follow_ball()
 
     def ended_without_result(self, no_result: bool, version: int) -> bool:
         """Wind up a solve that has nothing to show: cancelled, failed, or stale. A stale

@@ -376,8 +376,8 @@ class SquadDB:
                 raise ClubError(f"no player {name!r} in the squad")
             n = c.execute("SELECT COUNT(*) FROM sessions WHERE player=?", (name,)).fetchone()[0]
             if n and not with_history:
-                raise ClubError(f"player {name!r} has {n} saved session(s); add --with-history "
-                                "to remove them too")
+                raise ClubError(f"player {name!r} has {n} saved session(s); remove them too "
+                                "(with_history) or keep the player")
             c.execute("DELETE FROM sessions WHERE player=?", (name,))
             c.execute("DELETE FROM solves WHERE player=?", (name,))
             c.execute("DELETE FROM players WHERE name=?", (name,))

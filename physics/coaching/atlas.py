@@ -39,6 +39,7 @@ import numpy as np
 from physics import keeper as K
 from physics import pitch as P
 from physics.chance import CATEGORIES, genes_from_terms, terms_array
+from physics.coaching.colour import COLORMAP, color_top
 from physics.kick import Kick
 from physics.pitch import (
     HALFWAY_M,
@@ -61,8 +62,23 @@ SAMPLES = 100  # common draws per candidate (the report uses 2,000 fresh ones)
 NEEDLE_EVALUATIONS = 3000  # the cold start's needle solve (the default method needs ~1000)
 
 
+# The settings by the names a coach reads (the Atlas panel shows these errors); the
+# command line puts its flags in their place (app/cli/atlas.py, FLAGS).
+FIELDS = {"region": "the region", "spacing_m": "the spacing", "out": "the atlas folder",
+          "scheduler": "the Dask scheduler"}
+
+
 class AtlasError(ValueError):
-    """Settings or a store that cannot be used, with the setting named."""
+    """Settings or a store that cannot be used, with the setting named: `field` is
+    the setting (a key of FIELDS), and the message starts with its name."""
+
+    def __init__(self, message: str, field: str | None = None):
+        super().__init__(message)
+        self.field = field
+
+
+def _error(field: str, rest: str) -> AtlasError:
+    return AtlasError(f"{FIELDS[field]}{rest}", field)
 
 
 @dataclass(frozen=True)
@@ -82,15 +98,15 @@ class Settings:
 def check_region(region: tuple[float, float, float, float], spacing_m: float) -> None:
     x0, x1, y0, y1 = region
     if not all(math.isfinite(v) for v in region):
-        raise AtlasError("--region must be four finite numbers x0,x1,y0,y1 in metres")
+        raise _error("region", " must be four finite numbers x0,x1,y0,y1 in metres")
     if not x0 < x1 or not y0 < y1:
-        raise AtlasError(f"--region {x0:g},{x1:g},{y0:g},{y1:g} is empty or inverted "
+        raise _error("region", f" {x0:g},{x1:g},{y0:g},{y1:g} is empty or inverted "
                          "(x0 < x1 and y0 < y1)")
     if x1 > MAX_X_M or x0 < 0 or abs(y0) > PITCH_HALF_WIDTH_M or abs(y1) > PITCH_HALF_WIDTH_M:
-        raise AtlasError(f"--region must lie on the attacking half: x in [0, {MAX_X_M:g}] m, "
+        raise _error("region", f" must lie on the attacking half: x in [0, {MAX_X_M:g}] m, "
                          f"y in [-{PITCH_HALF_WIDTH_M:g}, {PITCH_HALF_WIDTH_M:g}] m")
     if not math.isfinite(spacing_m) or spacing_m < MIN_SPACING_M:
-        raise AtlasError(f"--spacing must be at least {MIN_SPACING_M:g} m, got {spacing_m:g}")
+        raise _error("spacing_m", f" must be at least {MIN_SPACING_M:g} m, got {spacing_m:g}")
 
 
 def in_penalty_area(x: float, y: float) -> bool:
@@ -105,7 +121,7 @@ def grid(region: tuple[float, float, float, float], spacing_m: float) -> list[tu
     nx = int(math.floor((x1 - x0) / spacing_m + 1e-9)) + 1
     ny = int(math.floor((y1 - y0) / spacing_m + 1e-9)) + 1
     if nx * ny > MAX_SPOTS:
-        raise AtlasError(f"--region and --spacing give {nx * ny:,} spots; the limit is "
+        raise _error("region", f" and the spacing give {nx * ny:,} spots; the limit is "
                          f"{MAX_SPOTS:,} (use a larger spacing or a smaller region)")
     spots = []
     for i in range(nx):
@@ -115,7 +131,7 @@ def grid(region: tuple[float, float, float, float], spacing_m: float) -> list[tu
             if not in_penalty_area(x, y):
                 spots.append((x, y))
     if not spots:
-        raise AtlasError("--region holds no spot outside the penalty area")
+        raise _error("region", " holds no spot outside the penalty area")
     return spots
 
 
@@ -233,18 +249,18 @@ class Store:
         try:
             self.dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise AtlasError(f"--out {str(self.dir)!r}: cannot create it: "
+            raise _error("out", f" {str(self.dir)!r}: cannot create it: "
                              f"{disk_problem(exc)}") from None
         if not self.dir.is_dir():
-            raise AtlasError(f"--out {str(self.dir)!r} is not a directory")
+            raise _error("out", f" {str(self.dir)!r} is not a directory")
         if self.settings_path.exists():
             try:
                 old = json.loads(self.settings_path.read_text())
             except (OSError, ValueError):
-                raise AtlasError(f"--out {str(self.dir)!r}: its settings.json is unreadable; "
+                raise _error("out", f" {str(self.dir)!r}: its settings.json is unreadable; "
                                  "use another directory") from None
             if old.get("key") != settings.key():
-                raise AtlasError(f"--out {str(self.dir)!r} holds an atlas with other settings "
+                raise _error("out", f" {str(self.dir)!r} holds an atlas with other settings "
                                  f"({old.get('settings')}); use another directory")
         else:
             self._write_atomic(self.settings_path, json.dumps(
@@ -254,7 +270,7 @@ class Store:
     def _failed(self, path: Path, exc: OSError) -> AtlasError:
         kept = " (the spots done so far are kept in spots.jsonl)" if path.name != \
             "settings.json" else ""
-        return AtlasError(f"--out {str(self.dir)!r}: cannot write {path.name}: "
+        return _error("out", f" {str(self.dir)!r}: cannot write {path.name}: "
                           f"{disk_problem(exc)}{kept}")
 
     def done(self) -> dict[str, dict]:
@@ -305,7 +321,7 @@ class Store:
         try:
             data = json.loads(self.settings_path.read_text())
         except (OSError, ValueError):
-            raise AtlasError(f"--out {str(self.dir)!r}: its settings.json is unreadable; "
+            raise _error("out", f" {str(self.dir)!r}: its settings.json is unreadable; "
                              "use another directory") from None
         data["complete"] = True
         self._write_atomic(self.settings_path, json.dumps(data, indent=1))
@@ -348,27 +364,6 @@ def table_csv(rows: list[dict], coords: str = "metres") -> str:
                          *(cell(name, r[key]) for name, key in CSV_FROM_ROW.items()),
                          kick_text(r["kick"]) if "kick" in r else ""])
     return buf.getvalue()
-
-
-# One colour map for P(goal), shared by atlas.png and the app's squares on the grass.
-COLORMAP = "magma"
-MIN_TOP_P_GOAL = 0.10  # the scale's top: the best spot, and never below 10 %
-
-
-def color_top(p_goal) -> float:
-    """The P(goal) at the top of the colour scale."""
-    return max(MIN_TOP_P_GOAL, float(np.max(p_goal)) if len(p_goal) else 0.0)
-
-
-def colors_for(p_goal: np.ndarray, top: float | None = None) -> np.ndarray:
-    """(n, 3) uint8 colours of P(goal) on COLORMAP, 0 to `top` (default color_top):
-    the same colours atlas.png draws."""
-    from matplotlib import colormaps
-
-    p = np.asarray(p_goal, dtype=np.float64)
-    hi = float(top) if top else color_top(p)
-    rgba = colormaps[COLORMAP](np.clip(p / hi, 0.0, 1.0))
-    return np.round(255 * np.asarray(rgba)[..., :3]).astype(np.uint8).reshape(-1, 3)
 
 
 def heat_map_png(rows: list[dict], settings: Settings) -> bytes:
@@ -491,7 +486,7 @@ def run_dask(base, player, settings, todo, workers, scheduler, land) -> None:
             try:
                 client = Client(scheduler, timeout="10s")
             except (OSError, TimeoutError, ValueError) as exc:
-                raise AtlasError(f"--scheduler {scheduler!r} cannot be reached: {exc}") from None
+                raise _error("scheduler", f" {scheduler!r} cannot be reached: {exc}") from None
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=50)

@@ -190,8 +190,8 @@ class ControlPanel:
         resolve.on_update(self.on_resolve)
         self.demo_button, self.demo_note = demo_button, demo_note
         demo_button.on_click(self.on_demo)
-        if self.worker is not None:
-            self.worker.demo_note = demo_note
+        if self.worker is not None and getattr(self.worker, "view", None) is not None:
+            self.worker.view.demo_note = demo_note
         from app.gui.demo import Demo
 
         self.demo = Demo(self.worker.show_demo, self.worker.demo_shown, self.set_camera,
