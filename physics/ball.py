@@ -21,9 +21,8 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from physics import schema
-from physics.files import ASSETS_DIR, read_named_json, shipped
+from physics.files import BALLS_DIR, read_named_json, shipped
 
-BALLS_DIR = ASSETS_DIR / "balls"
 DEFAULT_BALL = "match-modern"
 
 

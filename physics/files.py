@@ -34,6 +34,15 @@ def assets_dir() -> Path:
 
 
 ASSETS_DIR = assets_dir()
+# The shipped folders, one home: light to import (the command line lists their names
+# in its help before it loads any model).
+SCENARIOS_DIR = ASSETS_DIR / "scenarios"
+PLAYERS_DIR = ASSETS_DIR / "players"
+KEEPERS_DIR = ASSETS_DIR / "keepers"
+BALLS_DIR = ASSETS_DIR / "balls"
+REALISM_DIR = ASSETS_DIR / "realism"
+VALIDATION_DIR = ASSETS_DIR / "validation"
+DEFAULT_SCENARIO = "default"
 
 
 def shipped(directory: Path) -> list[str]:

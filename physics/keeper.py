@@ -43,11 +43,10 @@ from typing import Any
 import numpy as np
 
 from physics.core import tracking as T
-from physics.files import ASSETS_DIR, read_named_json, shipped
+from physics.files import KEEPERS_DIR, read_named_json, shipped
 from physics.pitch import GOAL_AREA_DEPTH_M
 from physics.schema import finite
 
-KEEPERS_DIR = ASSETS_DIR / "keepers"
 NO_KEEPER = "none"
 DEFAULT_DEPTH_M = 1.0  # off his line; estimate, docs/keeper.md
 DEFAULT_SHADE_M = 0.75  # towards the side the wall leaves open; estimate

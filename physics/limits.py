@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from physics.pitch import WALL_DISTANCE_M
+from physics.pitch import PITCH_HALF_WIDTH_M, WALL_DISTANCE_M
 
 
 @dataclass(frozen=True)
@@ -144,3 +144,48 @@ ALTITUDE = Range(0.0, 4000.0, "m")  # La Paz's stadium stands at 3,600 m
 TEMPERATURE = Range(-10.0, 40.0, "degC")
 HUMIDITY = Range(0.0, 100.0, "%")
 SPIN_DECAY = Range(0.0, 60.0, "s")
+
+# ------------------------------------------------------------------------ the atlas
+ATLAS_MIN_SPACING_M = 0.1
+# The attacking third outside the penalty area, touchline to touchline (x0, x1, y0, y1).
+ATLAS_DEFAULT_REGION = (17.0, 35.0, -PITCH_HALF_WIDTH_M, PITCH_HALF_WIDTH_M)
+
+# ------------------------------------------------------------------------ files
+MAX_SESSION_CSV_BYTES = 1_000_000  # a session of about 1000 kicks (the app's uploads too)
+
+# ------------------------------------------------------------------ the scenario file
+# Physical ranges (docs/scenarios.md), wide enough for any pitch, ball and venue on
+# Earth (and a vacuum: density and gravity may be 0), narrow enough that no flight
+# overflows: (lo, hi, unit, lo excluded).
+RANGES: dict[str, tuple[float, float, str, bool]] = {
+    "ball.radius": (0.05, 0.5, "m", False),
+    "ball.mass": (0.05, 2.0, "kg", False),
+    # A mouth far wider than a real goal's 7.32 x 2.44 m is allowed: an "open goal"
+    # of 400 x 200 m is how the tests catch every crossing of the goal line.
+    "goal.width": (1.0, 1000.0, "m", False),
+    "goal.height": (0.5, 500.0, "m", False),
+    "goal.depth": (0.1, 5.0, "m", False),
+    "air.density": (0.0, 5.0, "kg/m^3", False),
+    "air.viscosity": (1e-6, 1e-3, "Pa s", False),
+    "gravity": (0.0, 30.0, "m/s^2", False),
+    "t_max": (0.0, 30.0, "s", True),
+    "spin_decay_s": (0.0, 1e6, "s", True),
+    "wall.width": (0.1, 20.0, "m", False),
+    "wall.thickness": (0.05, 2.0, "m", False),
+    "wall.height": (0.1, 4.0, "m", False),
+    "wall.yaw_deg": (-360.0, 360.0, "deg", False),
+}
+MAX_WIND_MPS = 50.0  # per component; a severe gale is about 25 m/s
+MAX_PITCH_X_M = 120.0  # the longest pitch the Laws allow
+MAX_PITCH_Y_M = 45.0  # half the widest
+MAX_BALL_Z_M = 5.0
+MAX_COST_WEIGHT = 1e3
+MAX_SEARCH_COMPONENT = 1e3  # direction and axis are normalised: only their size matters
+# The integrator's step: Euler tests its stops only at step ends, so the ball must
+# move well under its own diameter per step (0.14 m at 70 m/s and 2 ms, the paper's
+# 1 ms doubled); at 5 ms and up the end point moves by a third of a metre and
+# outcomes change (issue 10). RK4 locates its stops inside the step and is within
+# 0.3 mm of a 1 ms flight at 100 ms (measured on both shipped scenarios), so 50 ms
+# keeps a wide margin.
+MAX_DT_S = {"euler": 0.002, "rk4": 0.05}
+MIN_DT_S = 1e-5

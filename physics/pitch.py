@@ -20,7 +20,13 @@ that finer mapping between drawings).
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+
+# numpy is imported where a conversion needs it: the command line reads these
+# constants (and COORDS) before it knows whether any array is coming.
 
 # ----------------------------------------------------------------- the Laws of the Game
 # IFAB, Laws of the Game 2024/25: Law 1 (the field of play), Law 13 (free kicks).
@@ -69,6 +75,8 @@ def _convention(coords: str):
 
 def from_metres(x_m, y_m, coords: str) -> tuple[np.ndarray, np.ndarray]:
     """freekick's (x out from the goal line, y across, + the kicker's right) to `coords`."""
+    import numpy as np
+
     x = np.asarray(x_m, dtype=np.float64)
     y = np.asarray(y_m, dtype=np.float64)
     c = _convention(coords)
@@ -81,6 +89,8 @@ def from_metres(x_m, y_m, coords: str) -> tuple[np.ndarray, np.ndarray]:
 
 def to_metres(a, b, coords: str) -> tuple[np.ndarray, np.ndarray]:
     """The inverse of from_metres."""
+    import numpy as np
+
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     c = _convention(coords)

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from physics import schema
-from physics.scenario import ASSETS_DIR, Scenario, SearchRanges
+from physics.files import PLAYERS_DIR
+from physics.scenario import Scenario, SearchRanges
 
-PLAYERS_DIR = ASSETS_DIR / "players"
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 TERMS = ("speed_mps", "launch_deg", "azimuth_deg", "spin_rpm", "tilt_deg")
 

@@ -14,12 +14,20 @@ from physics import limits, schema
 from physics.atmosphere import Conditions
 from physics.ball import BallError, BallType, ball_type_from, default_ball, shipped_ball
 from physics.core import layout as L
-from physics.files import ASSETS_DIR
+from physics.files import SCENARIOS_DIR
 from physics.keeper import Keeper, KeeperError, keeper_from_dict
+from physics.limits import (  # the scenario file's ranges, in the one table
+    MAX_BALL_Z_M,
+    MAX_COST_WEIGHT,
+    MAX_DT_S,
+    MAX_PITCH_X_M,
+    MAX_PITCH_Y_M,
+    MAX_SEARCH_COMPONENT,
+    MAX_WIND_MPS,
+    MIN_DT_S,
+    RANGES,
+)
 from physics.pitch import GOAL_WIDTH_M
-
-SCENARIOS_DIR = ASSETS_DIR / "scenarios"
-DEFAULT_SCENARIO = "default"
 
 
 class ScenarioError(ValueError):
@@ -269,42 +277,6 @@ BLOCK_KEYS = {
     "ga": tuple(f.name for f in dataclasses.fields(GASettings)),
 }
 CONTACTS = ("point", "sphere")
-
-# Physical ranges (docs/scenarios.md), wide enough for any pitch, ball and venue on
-# Earth (and a vacuum: density and gravity may be 0), narrow enough that no flight
-# overflows: (lo, hi, unit, lo excluded).
-RANGES: dict[str, tuple[float, float, str, bool]] = {
-    "ball.radius": (0.05, 0.5, "m", False),
-    "ball.mass": (0.05, 2.0, "kg", False),
-    # A mouth far wider than a real goal's 7.32 x 2.44 m is allowed: an "open goal"
-    # of 400 x 200 m is how the tests catch every crossing of the goal line.
-    "goal.width": (1.0, 1000.0, "m", False),
-    "goal.height": (0.5, 500.0, "m", False),
-    "goal.depth": (0.1, 5.0, "m", False),
-    "air.density": (0.0, 5.0, "kg/m^3", False),
-    "air.viscosity": (1e-6, 1e-3, "Pa s", False),
-    "gravity": (0.0, 30.0, "m/s^2", False),
-    "t_max": (0.0, 30.0, "s", True),
-    "spin_decay_s": (0.0, 1e6, "s", True),
-    "wall.width": (0.1, 20.0, "m", False),
-    "wall.thickness": (0.05, 2.0, "m", False),
-    "wall.height": (0.1, 4.0, "m", False),
-    "wall.yaw_deg": (-360.0, 360.0, "deg", False),
-}
-MAX_WIND_MPS = 50.0  # per component; a severe gale is about 25 m/s
-MAX_PITCH_X_M = 120.0  # the longest pitch the Laws allow
-MAX_PITCH_Y_M = 45.0  # half the widest
-MAX_BALL_Z_M = 5.0
-MAX_COST_WEIGHT = 1e3
-MAX_SEARCH_COMPONENT = 1e3  # direction and axis are normalised: only their size matters
-# The integrator's step: Euler tests its stops only at step ends, so the ball must
-# move well under its own diameter per step (0.14 m at 70 m/s and 2 ms, the paper's
-# 1 ms doubled); at 5 ms and up the end point moves by a third of a metre and
-# outcomes change (issue 10). RK4 locates its stops inside the step and is within
-# 0.3 mm of a 1 ms flight at 100 ms (measured on both shipped scenarios), so 50 ms
-# keeps a wide margin.
-MAX_DT_S = {"euler": 0.002, "rk4": 0.05}
-MIN_DT_S = 1e-5
 
 
 def _get(data: dict, path: str, default: Any = ...) -> Any:

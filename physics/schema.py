@@ -16,8 +16,6 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 # A scenario is about 2 kB and 5 levels deep; these leave room for comments and
 # future blocks while refusing files built to exhaust memory or the stack.
 MAX_JSON_BYTES = 1_000_000
@@ -141,10 +139,11 @@ def choice(value: Any, path: str, error: type[Exception], known: Iterable[str]) 
 
 
 def finite(value: object) -> bool:
-    """Whether value is a real, finite number: not a bool, not text, not NaN or inf,
-    not an integer too large for a float (10**400). The one test every input passes
-    (files, flags, GUI values, websocket messages)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    """Whether value is a real, finite number: not a bool (numpy's bool is no
+    numbers.Real either), not text, not NaN or inf, not an integer too large for a
+    float (10**400). The one test every input passes (files, flags, GUI values,
+    websocket messages)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         return False
     try:
         return math.isfinite(value)
@@ -155,7 +154,7 @@ def finite(value: object) -> bool:
 def number(value: Any, path: str, error: type[Exception], lo: float | None = None,
            hi: float | None = None, unit: str = "", lo_open: bool = False) -> float:
     """A finite number in [lo, hi] ((lo, hi] with lo_open), as a float."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise error(f"field '{path}' must be a number, got {short(value)}")
     if not finite(value):
         raise error(f"field '{path}' must be a finite number, got {short(value)}")

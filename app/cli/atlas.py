@@ -8,10 +8,15 @@ import json
 import os
 import sys
 
-from app.cli.common import UsageError, add_air_arguments, finite_float, int_in, scenario_and_player
+from app.cli.common import (
+    UsageError,
+    add_air_arguments,
+    add_data_argument,
+    finite_float,
+    int_in,
+    scenario_and_player,
+)
 from physics import limits
-from physics.coaching import atlas
-from physics.keeper import NO_KEEPER
 from physics.pitch import COORDS
 
 
@@ -43,15 +48,15 @@ def flag_words(exc) -> str:
     return text
 
 
-def add_atlas_parser(sub) -> None:
+def add_parser(sub) -> None:
     p = sub.add_parser("atlas", help="a player's chance of scoring from every spot (on Dask)")
     p.add_argument("--player", required=True,
                    help="a squad player's name (--data), a shipped name or a JSON path")
     p.add_argument("--scenario", default="default", help="shipped name or a JSON path (its "
                    "air, ball, goal, wall and keeper; the ball and the wall move to each spot)")
     p.add_argument("--spacing", type=finite_float, default=1.0, metavar="M",
-                   help=f"grid spacing, m (at least {atlas.MIN_SPACING_M:g}; default 1)")
-    p.add_argument("--region", type=region, default=atlas.DEFAULT_REGION,
+                   help=f"grid spacing, m (at least {limits.ATLAS_MIN_SPACING_M:g}; default 1)")
+    p.add_argument("--region", type=region, default=limits.ATLAS_DEFAULT_REGION,
                    metavar="X0,X1,Y0,Y1", help="metres from the goal line and across "
                    "(default 17,35,-34,34: the attacking third outside the penalty area)")
     where = p.add_mutually_exclusive_group()
@@ -71,16 +76,15 @@ def add_atlas_parser(sub) -> None:
                    "statsbomb (120 x 80) or opta (100 x 100); docs/formats.md")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     add_air_arguments(p)
-    from app.cli.common import add_data_argument
-
     add_data_argument(p)
+    p.set_defaults(run=run_atlas)
 
 
 def progress_line():
     if not sys.stderr.isatty():
         return None
 
-    def show(p: atlas.Progress) -> None:
+    def show(p) -> None:  # physics.coaching.atlas.Progress
         eta = "" if p.eta_s is None else f", about {p.eta_s / 60:.1f} min left"
         bar = "#" * int(30 * p.done / max(p.total, 1))
         sys.stderr.write(f"\r[{bar:30s}] {p.done}/{p.total} spots{eta}   ")
@@ -90,6 +94,9 @@ def progress_line():
 
 
 def run_atlas(args: argparse.Namespace) -> int:
+    from physics.coaching import atlas
+    from physics.keeper import NO_KEEPER
+
     scenario, player = scenario_and_player(args)
     workers = os.cpu_count() or 1 if args.workers is None else args.workers
     if not 0 <= workers <= 64:

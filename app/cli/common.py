@@ -7,27 +7,92 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
+from typing import TYPE_CHECKING
 
-from physics import limits, schema
-from physics.atmosphere import Conditions
-from physics.ball import BallError, load_ball, shipped_balls
+from physics import limits
 from physics.club import ENV_VAR
-from physics.club.faults import ClubError
 from physics.core.layout import AEROS
-from physics.keeper import KeeperError, shipped_keepers
-from physics.keeper import resolve as resolve_keeper
-from physics.kick import Kick, KickError
-from physics.player import PlayerError, PlayerProfile, load_player
-from physics.scenario import Scenario, load
-from physics.schema import short
+from physics.files import BALLS_DIR, DEFAULT_SCENARIO, KEEPERS_DIR, shipped
+
+if TYPE_CHECKING:  # the model is loaded when a command runs, not to read its flags
+    from physics.kick import Kick
+    from physics.player import PlayerProfile
+    from physics.scenario import Scenario
+
+# A wall-clock ceiling on top of the generation and evaluation budgets: a solve takes
+# well under a second to a minute; ten minutes is a mistake, an hour the most we allow.
+DEFAULT_TIME_LIMIT_S = 600.0
+MAX_TIME_LIMIT_S = limits.MAX_SOLVE_SECONDS
+MAX_SEED = limits.MAX_SEED
 
 
 class UsageError(Exception):
     """Bad input from the command line."""
 
 
+def short(value, limit: int = 60) -> str:
+    """physics.schema.short, loaded when a message needs it."""
+    from physics.schema import short as schema_short
+
+    return schema_short(value, limit)
+
+
+class DefaultsFormatter(argparse.HelpFormatter):
+    """--help with every option's default, unless its help already says it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if re.search(r"[(;,] ?default\b", text) or action.default is None \
+                or action.default is argparse.SUPPRESS or not action.option_strings \
+                or isinstance(action.default, bool):
+            return text
+        shown = (",".join(f"{v:g}" for v in action.default)
+                 if isinstance(action.default, tuple) else f"{action.default}")
+        return f"{text} (default: {shown})" if text else f"(default: {shown})"
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with its errors on one line (what is wrong, and where the help is),
+    not the whole usage block first; subcommands' parsers are of the same class, and
+    show the options' defaults."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", DefaultsFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def seconds_in(hi: float):
+    """An argparse type: a duration in (0, hi] seconds."""
+
+    def parse(text: str) -> float:
+        value = finite_float(text)
+        if not 0 < value <= hi:
+            raise argparse.ArgumentTypeError(f"must lie in (0, {hi:g}] s, got {value:g}")
+        return value
+
+    return parse
+
+
+def add_scenario_argument(parser: argparse.ArgumentParser, help: str | None = None) -> None:
+    parser.add_argument("--scenario", default=DEFAULT_SCENARIO,
+                        help=help or "shipped name or a JSON path")
+
+
+def add_time_limit_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--time-limit", type=seconds_in(MAX_TIME_LIMIT_S), metavar="S",
+                        default=DEFAULT_TIME_LIMIT_S,
+                        help=f"stop the search after S seconds with the best kick so far "
+                             f"(default {DEFAULT_TIME_LIMIT_S:g}, at most {MAX_TIME_LIMIT_S:g})")
+
+
 def parse_kick(text: str) -> Kick:
+    from physics.kick import Kick, KickError
+
     parts = [x.strip() for x in text.split(",")]
     if len(parts) != 8:
         raise UsageError(f"--kick needs 8 comma-separated numbers s,n1,n2,n3,w,a1,a2,a3; "
@@ -35,7 +100,7 @@ def parse_kick(text: str) -> Kick:
     try:
         genes = [float(x) for x in parts]
     except ValueError:
-        raise UsageError(f"--kick must be numbers, got {schema.short(text)}") from None
+        raise UsageError(f"--kick must be numbers, got {short(text)}") from None
     if not all(math.isfinite(g) for g in genes):
         raise UsageError("--kick must be finite numbers (no nan or inf)")
     if not 0 < genes[0] <= limits.KICK_MAX_SPEED_MPS:
@@ -78,15 +143,20 @@ def add_air_arguments(parser: argparse.ArgumentParser) -> None:
                        help="time constant of the spin's exponential decay, s (0: none)")
     group.add_argument("--keeper", metavar="NAME|FILE|none",
                        help="the goalkeeper: a shipped profile "
-                       f"({', '.join(shipped_keepers())}), a JSON profile, or none (an empty "
+                       f"({', '.join(shipped(KEEPERS_DIR))}), a JSON profile, or none (an empty "
                        "goal); he takes the usual set-up (docs/keeper.md)")
     group.add_argument("--ball", metavar="NAME|FILE",
                        help="the make of ball the measured model flies: a shipped ball "
-                       f"({', '.join(shipped_balls())}) or a JSON ball file, e.g. one "
+                       f"({', '.join(shipped(BALLS_DIR))}) or a JSON ball file, e.g. one "
                        "written by `freekick session --calibrate-ball` (docs/validation.md)")
 
 
 def apply_air_arguments(scenario: Scenario, args: argparse.Namespace) -> Scenario:
+    from physics.atmosphere import Conditions
+    from physics.ball import BallError, load_ball
+    from physics.keeper import KeeperError
+    from physics.keeper import resolve as resolve_keeper
+
     if getattr(args, "aero", None) is not None:
         scenario = scenario.replace(aero=args.aero)
     if any(getattr(args, k, None) is not None for k in ("altitude", "temperature", "humidity")):
@@ -127,6 +197,9 @@ def apply_air_arguments(scenario: Scenario, args: argparse.Namespace) -> Scenari
 def scenario_and_player(args: argparse.Namespace) -> tuple[Scenario, PlayerProfile | None]:
     """The scenario of --scenario with the air options applied and, with --player,
     that player's limits as its search ranges."""
+    from physics.player import PlayerError, load_player
+    from physics.scenario import load
+
     scenario = apply_air_arguments(load(args.scenario), args)
     name = getattr(args, "player", None)
     if name is None:
@@ -180,8 +253,9 @@ def open_db(args: argparse.Namespace, mode: str = "write"):
     so a read-only backup can be read), "auto" for the app."""
     data = getattr(args, "data", None)
     if data is not None and (not data.strip() or "\x00" in data):
-        raise UsageError(f"--data {schema.short(data)} is not a file name")
+        raise UsageError(f"--data {short(data)} is not a file name")
     from physics.club.db import SquadDB  # the squad's code only for a command that opens it
+    from physics.club.faults import ClubError
 
     try:
         db = SquadDB(data, mode=mode)

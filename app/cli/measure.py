@@ -9,16 +9,20 @@ import json
 import math
 from pathlib import Path
 
-from app.cli.common import UsageError, add_air_arguments, apply_air_arguments
-from physics import schema
+from app.cli.common import (
+    UsageError,
+    add_air_arguments,
+    add_scenario_argument,
+    apply_air_arguments,
+    short,
+)
 from physics.measure import MeasureError, taps
-from physics.scenario import DEFAULT_SCENARIO, load
 
 # A phone's 20 s of 4K is about 300 MB; a clip of a kick is a few seconds.
 MAX_VIDEO_BYTES = 300_000_000
 
 
-def add_measure_parser(sub) -> None:
+def add_parser(sub) -> None:
     p = sub.add_parser("measure", help="measure a kick (speed, launch, direction, spin) from a "
                                        "video of it")
     p.add_argument("video", help="the clip: a phone's mp4/mov/avi, the ball at rest in its "
@@ -29,14 +33,14 @@ def add_measure_parser(sub) -> None:
                         "camera sees them)")
     p.add_argument("--ball-px", required=True, metavar="u,v",
                    help="the ball at rest in the first frame, in pixels")
-    p.add_argument("--scenario", default=DEFAULT_SCENARIO,
-                   help="shipped name or a JSON path: where the ball lay (its spot), the goal, "
-                        "the ball and the air")
+    add_scenario_argument(p, "shipped name or a JSON path: where the ball lay (its spot), the "
+                             "goal, the ball and the air")
     p.add_argument("--readout-ms", type=float, default=0.0, metavar="MS",
                    help="the camera's rolling-shutter readout, top row to bottom, if known "
                         "(default 0: not modelled)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_air_arguments(p)
+    p.set_defaults(run=run_measure)
 
 
 def parse_pixel(text: str, flag: str) -> tuple[float, float]:
@@ -54,7 +58,7 @@ def parse_corners(text: str) -> tuple[tuple[float, float], ...]:
 
 
 def check_video(path: Path) -> None:
-    shown = schema.short(str(path))
+    shown = short(str(path))
     try:
         if not path.exists():
             raise UsageError(f"no video file at {shown}")
@@ -71,9 +75,9 @@ def check_video(path: Path) -> None:
 
 
 def run_measure(args: argparse.Namespace) -> int:
-    from physics.measure import MeasureError
     from physics.measure.camera import Taps
     from physics.measure.fit import measure_clip
+    from physics.scenario import load
 
     corners = parse_corners(args.corners)
     ball = parse_pixel(args.ball_px, "--ball-px")

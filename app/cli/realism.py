@@ -9,13 +9,14 @@ import sys
 import time
 from pathlib import Path
 
-from app.cli.common import UsageError
+from app.cli.common import UsageError, int_in
+from physics import limits
 from physics.pitch import COORDS, column_names, from_metres
 
 MAX_COPIES = 2000
 
 
-def add_realism_parsers(sub, int_in) -> None:
+def add_parser(sub) -> None:
     pre = sub.add_parser(
         "predict", help="each shot's chance of a goal, save, block, miss or woodwork")
     pre.add_argument("--shots", required=True, metavar="FILE.csv",
@@ -27,11 +28,12 @@ def add_realism_parsers(sub, int_in) -> None:
     pre.add_argument("--copies", type=int_in(50, MAX_COPIES), default=None,
                      help="Monte Carlo copies per candidate kick and grid spot for --player "
                           "(default 300)")
-    pre.add_argument("--seed", type=int_in(0, 2**31 - 1), default=0)
+    pre.add_argument("--seed", type=int_in(0, limits.MAX_SEED), default=0)
     pre.add_argument("--coords", choices=COORDS, default="metres",
                      help="each shot's spot also in these pitch coordinates (uefa, statsbomb, "
                           "opta; docs/formats.md); metres: lateral_m and distance_m alone")
     pre.add_argument("--json", action="store_true", help="print one JSON object")
+    pre.set_defaults(run=run_predict)
 
     cal = sub.add_parser(
         "calibrate", help="fit one taker's scatter and choice from his shots' outcomes")
@@ -42,8 +44,9 @@ def add_realism_parsers(sub, int_in) -> None:
     cal.add_argument("--name", help="the profile's name (default: the file's stem)")
     cal.add_argument("--copies", type=int_in(50, MAX_COPIES), default=200,
                      help="Monte Carlo copies per candidate kick and grid spot (default 200)")
-    cal.add_argument("--seed", type=int_in(0, 2**31 - 1), default=0)
+    cal.add_argument("--seed", type=int_in(0, limits.MAX_SEED), default=0)
     cal.add_argument("--json", action="store_true", help="print one JSON object")
+    cal.set_defaults(run=run_calibrate)
 
 
 def _read_shots(path: str, need_outcome: bool):

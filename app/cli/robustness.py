@@ -6,23 +6,34 @@ from __future__ import annotations
 import argparse
 import json
 
-from app.cli.common import UsageError, scenario_and_player
-from physics.chance import CATEGORIES, Robustness, evaluate
-from physics.scenario import describe_air
+from app.cli.common import (
+    MAX_SEED,
+    UsageError,
+    add_air_arguments,
+    add_data_argument,
+    add_scenario_argument,
+    int_in,
+    parse_kick,
+    scenario_and_player,
+)
 
 
-def format_robustness(r: Robustness) -> str:
-    lo, hi = r.ci95
-    lines = [f"P(goal)      {100 * r.p_goal:.1f} % (95 % interval {100 * lo:.1f}-{100 * hi:.1f} %)"
-             f" over {r.n} copies, seed {r.seed}"]
-    lines.append("copies       " + ", ".join(f"{name} {100 * r.shares[name]:.1f} %"
-                                            for name in CATEGORIES))
-    e = r.ellipse
-    if e is not None:
-        lines.append(f"crossings    95 % ellipse centred at y {e.center_m[0]:+.2f} m, z "
-                     f"{e.center_m[1]:.2f} m; semi-axes {e.semi_axes_m[0]:.2f} x "
-                     f"{e.semi_axes_m[1]:.2f} m, major axis at {e.angle_deg:+.0f} deg")
-    return "\n".join(lines)
+def add_parser(sub) -> None:
+    rob = sub.add_parser("robustness", help="a kick's chance of scoring for a player")
+    add_scenario_argument(rob)
+    rob.add_argument("--player", required=True,
+                     help="a squad player's name (--data), a shipped name or a JSON path")
+    rob.add_argument("--kick", required=True, help='"s,n1,n2,n3,w,a1,a2,a3" (eq. 4.5)')
+    # 200,000 copies pin P(goal) to +-0.2 % in about 2 s and 150 MB; a million took
+    # 8 s and 600 MB for nothing more a coach can use.
+    rob.add_argument("--n", type=int_in(10, 200_000), default=2000,
+                     help="Monte Carlo copies (default 2000, at most 200,000)")
+    rob.add_argument("--seed", type=int_in(0, MAX_SEED), default=0,
+                     help="the Monte Carlo draws' seed")
+    rob.add_argument("--json", action="store_true", help="print one JSON object")
+    add_air_arguments(rob)
+    add_data_argument(rob)
+    rob.set_defaults(run=run_robustness)
 
 
 def player_scenario(args: argparse.Namespace):
@@ -34,7 +45,9 @@ def player_scenario(args: argparse.Namespace):
 
 
 def run_robustness(args: argparse.Namespace) -> int:
-    from app.cli.common import parse_kick
+    from physics.chance import evaluate
+    from physics.coaching.report import format_robustness
+    from physics.scenario import describe_air
 
     player, scenario = player_scenario(args)
     kick = parse_kick(args.kick)

@@ -1,4 +1,5 @@
-"""`freekick serve`: start the coaching app."""
+"""`freekick serve` and `freekick demo`: start the coaching app (the demo with its
+live demo running). Both start the same server, so they share this module."""
 
 from __future__ import annotations
 
@@ -12,10 +13,48 @@ import sys
 import time
 from pathlib import Path
 
-from app.cli.common import UsageError
+from app.cli.common import UsageError, add_data_argument, add_scenario_argument, int_in
 from app.web import access
 from app.web.access import ENV_VAR, MAX_FILE_BYTES
-from physics.scenario import load
+
+
+def add_parser(sub) -> None:
+    srv = sub.add_parser("serve", help="start the coaching app (the default command)")
+    add_serve_arguments(srv)
+    srv.set_defaults(run=run_serve)
+    demo = sub.add_parser("demo", help="start the app with the live demo running: famous "
+                                       "free kicks rebuilt in the model, then live solves")
+    add_serve_arguments(demo)
+    demo.set_defaults(run=run_demo)
+
+
+def add_serve_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scenario_argument(parser, "shipped name or JSON path")
+    parser.add_argument("--host", default="127.0.0.1",
+                        help="address to bind; 0.0.0.0 serves tablets on the same network")
+    parser.add_argument("--port", type=int_in(1, 65535, "a port number"), default=8080,
+                        help="the port to serve on")
+    code = parser.add_mutually_exclusive_group()
+    code.add_argument("--access-code", metavar="CODE",
+                      help="the code every screen needs (default: $FREEKICK_ACCESS_CODE, else "
+                           "a random one when bound to anything but this computer's loopback; "
+                           "none on loopback). Other users see it in `ps`: prefer the file "
+                           "or the variable")
+    code.add_argument("--access-code-file", metavar="PATH",
+                      help="read the access code from the first line of this file")
+    add_data_argument(parser)
+
+
+def run_serve(args: argparse.Namespace) -> int:
+    return serve(scenario_name=args.scenario, host=args.host, port=args.port,
+                 access_code=code_from(args.access_code, args.access_code_file),
+                 data=args.data)
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    return serve(scenario_name=args.scenario, host=args.host, port=args.port,
+                 access_code=code_from(args.access_code, args.access_code_file),
+                 data=args.data, demo=True)
 
 
 def check_code(code: str, where: str = "--access-code") -> str:
@@ -130,6 +169,8 @@ def lan_address() -> str | None:
 def serve(scenario_name: str, host: str, port: int, access_code: str | None = None,
           data: str | None = None, demo: bool = False) -> int:
     """demo: start the live demo (app/gui/demo.py) once the app is up (`freekick demo`)."""
+    from physics.scenario import load
+
     load(scenario_name)  # a bad scenario fails here, before any server starts
     from app.cli.common import open_db
     from app.web.access import AccessCode, new_code

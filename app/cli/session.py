@@ -8,18 +8,45 @@ import json
 import sys
 from pathlib import Path
 
-from app.cli.common import UsageError, scenario_and_player
-from physics import schema
-from physics.coaching.export import session_csv, session_json
-from physics.coaching.session import (
-    MAX_CSV_BYTES,
-    SessionError,
-    calibrate,
-    fly_session,
-    read_csv,
-    summary,
+from app.cli.common import (
+    MAX_SEED,
+    UsageError,
+    add_air_arguments,
+    add_data_argument,
+    add_scenario_argument,
+    int_in,
+    scenario_and_player,
+    short,
 )
-from physics.solvers import SolverError, solve
+from physics import limits
+from physics.solvers.methods import OBJECTIVES
+
+MAX_CSV_BYTES = limits.MAX_SESSION_CSV_BYTES
+
+
+def add_parser(sub) -> None:
+    ses = sub.add_parser("session", help="fly a CSV session of measured kicks against the optimum")
+    ses.add_argument("csv", help="the session file (columns: docs/players.md)")
+    add_scenario_argument(ses)
+    ses.add_argument("--player", help="a player profile: its limits bound the optimum")
+    ses.add_argument("--seed", type=int_in(0, MAX_SEED), default=0,
+                     help="the optimum's solver seed")
+    ses.add_argument("--objective", choices=tuple(OBJECTIVES), default="needle",
+                     help="the optimum to correct towards (forgiving needs --player)")
+    ses.add_argument("--calibrate", metavar="OUT.json",
+                     help="write the player's profile with this session's spread as scatter")
+    ses.add_argument("--calibrate-ball", metavar="OUT.json",
+                     help="fit the ball's drag and lift to the kicks with an observed crossing "
+                          "or landing and write it as a ball file (use it with --ball)")
+    ses.add_argument("--export-csv", metavar="OUT.csv", help="write the flown kicks as CSV")
+    ses.add_argument("--export-json", metavar="OUT.json",
+                     help="write the flown kicks with trajectories as JSON")
+    ses.add_argument("--json", action="store_true", help="print one JSON object")
+    add_air_arguments(ses)
+    add_data_argument(ses)
+    ses.add_argument("--save", action="store_true",
+                     help="save the session in the squad database under --player")
+    ses.set_defaults(run=run_session)
 
 
 def output_path(text: str | None, flag: str) -> Path | None:
@@ -28,13 +55,13 @@ def output_path(text: str | None, flag: str) -> Path | None:
     if text is None:
         return None
     path = Path(text)
-    shown = schema.short(text)
+    shown = short(text)
     try:
         if path.is_dir():
             raise UsageError(f"{flag} {shown} is a folder; give a file name")
         parent = path.parent
         if not parent.is_dir():
-            raise UsageError(f"{flag} {shown}: the folder {schema.short(str(parent))} does not "
+            raise UsageError(f"{flag} {shown}: the folder {short(str(parent))} does not "
                              "exist")
     except (OSError, ValueError) as exc:  # a name too long for the system, a NUL byte
         raise UsageError(f"{flag} {shown} is not a usable file name ({exc})") from None
@@ -52,7 +79,9 @@ def read_session_text(path: Path) -> str:
     try:
         if path.is_dir():
             raise UsageError(f"session file {str(path)!r} is a folder")
-        raw = schema.read_bounded(path, 4 * MAX_CSV_BYTES)  # not by its size: /dev/zero
+        from physics.schema import read_bounded
+
+        raw = read_bounded(path, 4 * MAX_CSV_BYTES)  # not by its size: /dev/zero
         if raw is None:
             raise UsageError(f"session file {str(path)!r} is over {4 * MAX_CSV_BYTES:,} bytes; "
                              f"the limit is {MAX_CSV_BYTES:,} characters")
@@ -99,6 +128,10 @@ def squad_player(args: argparse.Namespace, db):
 
 
 def _run(args: argparse.Namespace, text: str, db, outputs: dict) -> int:
+    from physics.coaching.export import session_csv, session_json
+    from physics.coaching.session import SessionError, calibrate, fly_session, read_csv, summary
+    from physics.solvers import SolverError, solve
+
     scenario, player = squad_player(args, db)
     if args.calibrate and player is None:
         raise UsageError("--calibrate needs --player (the profile whose limits to keep)")

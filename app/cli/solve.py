@@ -8,12 +8,39 @@ import argparse
 import json
 import sys
 
-from app.cli.common import UsageError, scenario_and_player
-from app.cli.robustness import format_robustness
-from physics.chance import keeper_summary
-from physics.coaching.report import format_summary, kick_summary
-from physics.scenario import describe_air
-from physics.solvers import METHODS, Progress, SolverError, solve
+from app.cli.common import (
+    MAX_SEED,
+    UsageError,
+    add_air_arguments,
+    add_data_argument,
+    add_scenario_argument,
+    add_time_limit_argument,
+    int_in,
+    scenario_and_player,
+)
+from physics import limits
+from physics.solvers.methods import METHODS, OBJECTIVES
+
+
+def add_parser(sub) -> None:
+    sol = sub.add_parser("solve", help="find the kick that hits the target")
+    add_scenario_argument(sol)
+    sol.add_argument("--method", default="default", choices=tuple(METHODS),
+                     help="default: the project's solver; paper: the paper's GA")
+    sol.add_argument("--seed", type=int_in(0, MAX_SEED), default=0, help="the solver's seed")
+    sol.add_argument("--generations", type=int_in(1, limits.MAX_GENERATIONS),
+                     help=f"override the scenario's (at most {limits.MAX_GENERATIONS:,})")
+    add_time_limit_argument(sol)
+    sol.add_argument("--json", action="store_true", help="print one JSON object")
+    sol.add_argument("--player", help="a player profile (a squad player's name with "
+                     "--data, a shipped name or a JSON path): its limits become the search "
+                     "ranges")
+    sol.add_argument("--objective", choices=tuple(OBJECTIVES), default="needle",
+                     help="needle: hit the target (eq. 4.1); forgiving: the kick most likely "
+                     "to score under the player's scatter (needs --player)")
+    add_air_arguments(sol)
+    add_data_argument(sol)
+    sol.set_defaults(run=run_solve)
 
 
 def progress_bar():
@@ -21,7 +48,7 @@ def progress_bar():
     if not sys.stderr.isatty():
         return None
 
-    def show(p: Progress) -> None:
+    def show(p) -> None:
         bar = "#" * int(30 * p.fraction)
         score = "" if p.best_score is None else f", {100 * p.best_score:.1f} % score"
         sys.stderr.write(f"\r[{bar:30s}] {p.stage:9s} gen {p.generation:4d}  "
@@ -33,6 +60,11 @@ def progress_bar():
 
 
 def run_solve(args: argparse.Namespace) -> int:
+    from physics.chance import keeper_summary
+    from physics.coaching.report import format_robustness, format_summary, kick_summary
+    from physics.scenario import describe_air
+    from physics.solvers import SolverError, solve
+
     if args.method not in METHODS:
         raise UsageError(f"--method must be one of {', '.join(METHODS)}, got {args.method!r}")
     scenario, player = scenario_and_player(args)

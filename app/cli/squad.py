@@ -9,14 +9,10 @@ import json
 from pathlib import Path
 
 from app.cli.common import UsageError, add_data_argument, open_db
-from physics import schema
 from physics.club.faults import ClubError
-from physics.club.history import progress
-from physics.coaching.export import measured_columns
-from physics.player import PlayerError, from_dict, shipped_players
 
 
-def add_squad_parsers(sub) -> None:
+def add_parser(sub) -> None:
     pl = sub.add_parser("players", help="the squad's own player profiles (list, add, remove)")
     add_data_argument(pl)
     pl.add_argument("--json", action="store_true", help="print one JSON object")
@@ -44,9 +40,14 @@ def add_squad_parsers(sub) -> None:
     bak.add_argument("out", metavar="OUT.db", help="a new file")
     bak.add_argument("--json", action="store_true", help="print one JSON object")
     add_data_argument(bak)
+    pl.set_defaults(run=run_players)
+    hist.set_defaults(run=run_history)
+    bak.set_defaults(run=run_backup)
 
 
 def run_players(args: argparse.Namespace) -> int:
+    from physics.player import shipped_players
+
     command = getattr(args, "players_command", None) or "list"
     with open_db(args, "read" if command == "list" else "write") as db:
         try:
@@ -83,6 +84,9 @@ def run_players(args: argparse.Namespace) -> int:
 
 
 def read_profile(path: Path):
+    from physics import schema
+    from physics.player import PlayerError, from_dict
+
     try:
         if path.is_dir():
             raise UsageError(f"{str(path)!r} is a folder, not a profile")
@@ -96,6 +100,11 @@ def read_profile(path: Path):
 
 
 def run_history(args: argparse.Namespace) -> int:
+    from physics import schema
+    from physics.club.history import progress
+    from physics.coaching.export import measured_columns
+    from physics.player import shipped_players
+
     with open_db(args, "read") as db:
         records = db.sessions(args.player)
         known = {p.name for p in db.players()} | set(db.session_players()) | set(

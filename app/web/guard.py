@@ -22,10 +22,11 @@ import viser
 
 from app.web import viser_internals as vi
 from app.web.rate import GUI_UPDATES, NOTICES, RateLimit
+from physics.limits import MAX_SESSION_CSV_BYTES
 from physics.schema import finite
 
 MAX_TEXT_CHARS = 1000
-MAX_UPLOAD_BYTES = 1_000_000  # physics.coaching.session.MAX_CSV_BYTES: a session of 1000 kicks
+MAX_UPLOAD_BYTES = MAX_SESSION_CSV_BYTES  # a session of 1000 kicks (physics/limits.py)
 MAX_UPLOADS_IN_FLIGHT = 2  # per client
 MAX_PARTS = 10_000  # the browser sends parts of about 512 kB
 

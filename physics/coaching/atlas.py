@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from physics import keeper as K
+from physics import limits
 from physics import pitch as P
 from physics.chance import CATEGORIES, genes_from_terms, terms_array
 from physics.coaching.colour import COLORMAP, color_top
@@ -52,9 +53,9 @@ from physics.realism.league import set_piece
 from physics.scenario import Scenario
 
 MAX_X_M = HALFWAY_M
-MIN_SPACING_M = 0.1
+MIN_SPACING_M = limits.ATLAS_MIN_SPACING_M
 MAX_SPOTS = 20_000
-DEFAULT_REGION = (17.0, 35.0, -PITCH_HALF_WIDTH_M, PITCH_HALF_WIDTH_M)
+DEFAULT_REGION = limits.ATLAS_DEFAULT_REGION
 BLOCK = 8  # spots per task: one cold start, then warm starts along the row
 COLD_GENERATIONS = 40
 WARM_GENERATIONS = 20

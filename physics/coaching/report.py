@@ -65,3 +65,20 @@ def format_summary(summary: dict[str, Any]) -> str:
         f"strike       {summary['strike']['instruction']}",
     ]
     return "\n".join(lines)
+
+
+def format_robustness(r) -> str:
+    """physics.chance.Robustness in lines, as `freekick robustness` and `solve` print it."""
+    from physics.chance import CATEGORIES
+
+    lo, hi = r.ci95
+    lines = [f"P(goal)      {100 * r.p_goal:.1f} % (95 % interval {100 * lo:.1f}-{100 * hi:.1f} %)"
+             f" over {r.n} copies, seed {r.seed}"]
+    lines.append("copies       " + ", ".join(f"{name} {100 * r.shares[name]:.1f} %"
+                                            for name in CATEGORIES))
+    e = r.ellipse
+    if e is not None:
+        lines.append(f"crossings    95 % ellipse centred at y {e.center_m[0]:+.2f} m, z "
+                     f"{e.center_m[1]:.2f} m; semi-axes {e.semi_axes_m[0]:.2f} x "
+                     f"{e.semi_axes_m[1]:.2f} m, major axis at {e.angle_deg:+.0f} deg")
+    return "\n".join(lines)

@@ -245,7 +245,7 @@ def parse_observed(row: dict) -> Observed | None:
 # (every kick is flown and drawn) and time small.
 MAX_ROWS = 1000
 MAX_CELL_CHARS = 200
-MAX_CSV_BYTES = 1_000_000
+MAX_CSV_BYTES = limits.MAX_SESSION_CSV_BYTES
 MAX_LINE_CHARS = 2000
 
 

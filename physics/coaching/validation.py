@@ -17,12 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from physics.ball import BallType
-from physics.files import ASSETS_DIR
+from physics.files import VALIDATION_DIR
 from physics.flight import Flight, simulate
 from physics.kick import Kick
 from physics.scenario import Scenario, load
 
-VALIDATION_DIR = ASSETS_DIR / "validation"
 SCENARIO_FILE = VALIDATION_DIR / "mencke2020_scenario.json"
 FIELD_X_M = 60.0  # far enough from the goal line that every flight lands first
 MENCKE = ("Mencke, Salewski, Trinhammer & Adler, 'Flight and bounce of spinning sports balls', "

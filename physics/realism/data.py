@@ -16,10 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from physics.files import ASSETS_DIR
+from physics.files import REALISM_DIR
 from physics.pitch import GOAL_HALF_WIDTH_M, PITCH_HALF_WIDTH_M, WALL_DISTANCE_M
 
-REALISM_DIR = ASSETS_DIR / "realism"
 SHOTS_CSV = REALISM_DIR / "shots_2004_2016.csv"
 FREEZE_CSV = REALISM_DIR / "freeze_2004_2016.csv"
 CLASSES = ("goal", "saved", "blocked", "off_target", "woodwork")

@@ -50,6 +50,12 @@ FINISH_STAGES = 6
 
 
 class DefaultSolver:
+    @classmethod
+    def for_scenario(cls, bounds: np.ndarray, scenario, rng: np.random.Generator
+                     ) -> DefaultSolver:
+        """The registry's constructor (physics/solvers/methods.py): aimed at the target."""
+        return cls(bounds, scenario.target_m, scenario.ball_radius_m, rng)
+
     def __init__(self, bounds: np.ndarray, target_m, radius_m: float, rng: np.random.Generator,
                  sigma0: float = 0.3, strikeable: bool = True):
         check_bounds(bounds)

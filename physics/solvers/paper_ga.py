@@ -65,6 +65,11 @@ def check_bounds(bounds: np.ndarray) -> None:
 class PaperGA:
     """Section 4.3 of the paper, with the refocus option."""
 
+    @classmethod
+    def for_scenario(cls, bounds: np.ndarray, scenario, rng: np.random.Generator) -> PaperGA:
+        """The registry's constructor (physics/solvers/methods.py): the scenario's GA."""
+        return cls(bounds, scenario.ga, rng)
+
     def __init__(self, bounds: np.ndarray, ga: GASettings, rng: np.random.Generator):
         check_settings(ga, bounds)
         self.original = np.array(bounds, dtype=np.float64)
