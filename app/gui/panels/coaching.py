@@ -14,9 +14,9 @@ import viser
 from app.gui import card as rc
 from app.gui.panels.controls import ControlPanel
 from app.gui.state import AppState
+from app.gui.widgets import TypedNumber
 from app.gui.worker import Worker
 from app.web import viser_internals as vi
-from app.web.guard import TypedNumber
 from app.web.rate import CLICKS, PICTURES, UPLOAD, RateLimit
 from physics.coaching.export import captioned_png, kick_csv, kick_report, session_csv, session_json
 from physics.coaching.session import (

@@ -18,9 +18,9 @@ from app.gui import framing
 from app.gui.framing import PRESETS
 from app.gui.state import RANGES, AppState
 from app.gui.view import add_plot
+from app.gui.widgets import TypedNumber, add_inline_note
 from app.gui.worker import Worker
 from app.web import viser_internals as vi
-from app.web.guard import TypedNumber, add_inline_note
 from physics import limits
 from physics import limits as L
 from physics.kick import LaunchTerms
