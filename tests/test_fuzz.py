@@ -187,7 +187,7 @@ gene = st.one_of(st.sampled_from(EXTREMES[:14] + [float("nan"), float("inf")]),
     st.lists(gene, min_size=0, max_size=10).map(lambda g: ",".join(str(x) for x in g)),
     st.text(max_size=60)))
 def test_any_kick_is_refused_in_one_line_or_flies(text):
-    from app.cli import parse_kick
+    from app.cli.common import parse_kick
 
     try:
         kick = parse_kick(text)
