@@ -35,6 +35,7 @@ from physics.kick import Kick, KickError
 from physics.player import PlayerError
 from physics.player import from_dict as player_from_dict
 from physics.scenario import ScenarioError, from_dict, load
+from physics.schema import finite
 
 ROOT = Path(__file__).resolve().parent.parent
 LOCAL = os.environ.get("FREEKICK_FUZZ_EXAMPLES")
@@ -101,7 +102,7 @@ def mutated(draw, base: dict, keys: tuple[str, ...]):
                                        "delete", "rename", "add"]))
         value = parent[key]
         if action == "perturb" and isinstance(value, (int, float)) \
-                and not isinstance(value, bool):
+                and not isinstance(value, bool) and finite(value) and abs(value) < 1e300:
             # A plausible edit: most stay valid, so flights get fuzzed as well as errors.
             parent[key] = value * draw(st.sampled_from([0.5, 0.9, 0.99, 1.01, 1.1, 2.0, -1.0]))
         elif action in ("replace", "perturb"):
