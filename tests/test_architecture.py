@@ -140,3 +140,22 @@ def test_viser_private_names_appear_in_one_file(top):
     touching = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / top).rglob("*.py")
                       if VISER_PRIVATE.search(p.read_text()))
     assert touching == ([VISER_DOOR] if top == "app" else [])
+
+
+def test_the_laws_of_the_game_are_written_once():
+    """The pitch's numbers (Law 1, Law 13) as literals only in physics/pitch.py; every
+    other file reads them from there (34.0 m/s is also a start speed in
+    physics/measure/fit.py, not half a pitch)."""
+    import tokenize
+
+    laws = {"16.5", "20.16", "40.32", "9.15", "9.16", "3.66", "7.32", "2.44", "52.5"}
+    found = []
+    for top in ("app", "physics"):
+        for path in sorted((ROOT / top).rglob("*.py")):
+            if path == ROOT / "physics" / "pitch.py":
+                continue
+            with open(path) as f:
+                found += [f"{path.relative_to(ROOT)}:{t.start[0]} {t.string}"
+                          for t in tokenize.generate_tokens(f.readline)
+                          if t.type == tokenize.NUMBER and t.string in laws]
+    assert found == []
