@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from physics.pitch import PITCH_HALF_WIDTH_M, WALL_DISTANCE_M
+from physics.pitch import GOAL_AREA_DEPTH_M, PITCH_HALF_WIDTH_M, WALL_DISTANCE_M
 
 
 @dataclass(frozen=True)
@@ -139,7 +139,14 @@ WALL_DISTANCE_DEFAULT_M = WALL_DISTANCE_M
 WALL_WIDTH = Range(0.5, 6.0, "m")
 WALL_HEIGHT = Range(1.0, 2.6, "m")
 WALL_YAW = Range(-60.0, 60.0, "degrees")
+WALL_OFFSET = Range(-5.0, 5.0, "m")  # sideways along the wall
+# A wall's jump: 0.45-0.48 m is a top player's countermovement jump (docs/keeper.md);
+# 80 cm leaves room for a drill (an estimate).
+WALL_JUMP = Range(0.0, 80.0, "cm")
 BALL_X = Range(8.0, 40.0, "m")  # out from the goal line
+BALL_Y = Range(-30.0, 30.0, "m")  # across the pitch
+KEEPER_OFF_LINE = Range(0.0, GOAL_AREA_DEPTH_M, "m")  # no further out than the goal area
+KEEPER_READS_CURVE = Range(0.0, 100.0, "%")
 ALTITUDE = Range(0.0, 4000.0, "m")  # La Paz's stadium stands at 3,600 m
 TEMPERATURE = Range(-10.0, 40.0, "degC")
 HUMIDITY = Range(0.0, 100.0, "%")

@@ -119,7 +119,7 @@ class ControlPanel:
             wall_distance = noted(gui.add_slider("Wall distance (m)", *span(L.WALL_DISTANCE), 0.05,
                                                    L.WALL_DISTANCE_DEFAULT_M))
             wall_offset = noted(gui.add_slider(
-                "Wall offset (m)", -5.0, 5.0, 0.05, 0.0,
+                "Wall offset (m)", *span(L.WALL_OFFSET), 0.05, 0.0,
                 hint="sideways along the wall: to the kicker's left below 0, right above 0"))
             wall_width = noted(gui.add_slider("Wall width (m)", *span(L.WALL_WIDTH), 0.05, 2.2))
             wall_height = noted(gui.add_slider("Wall height (m)", *span(L.WALL_HEIGHT), 0.01, 1.85))
@@ -132,7 +132,7 @@ class ControlPanel:
             ball_x = noted(gui.add_slider("Ball x (m)", *span(L.BALL_X), 0.1, s.ball_position_m[0],
                                           hint="distance out from the goal line"))
             ball_y = noted(gui.add_slider(
-                "Ball y (m)", -30.0, 30.0, 0.1, s.ball_position_m[1],
+                "Ball y (m)", *span(L.BALL_Y), 0.1, s.ball_position_m[1],
                 hint="across the pitch: the kicker's left of the goal below 0, right above 0"))
             names = list(self.choices)
             scenario = gui.add_dropdown("Scenario", names, initial_value=(

@@ -22,12 +22,14 @@ import viser
 from app.gui.state import AppState, WallLayout
 from app.gui.worker import Worker
 from physics import keeper as K
+from physics import limits
+from physics.limits import span
 from physics.scenario import Scenario, ScenarioError, Wall
 
 AUTO_PLAYERS = "from the wall's width"
 MAX_PLAYERS = 11
-DEPTH_MAX_M = K.GOAL_AREA_M  # no further out than the goal area's edge
-JUMP_MAX_CM = 80.0
+DEPTH_MAX_M = limits.KEEPER_OFF_LINE.hi  # no further out than the goal area's edge
+JUMP_MAX_CM = limits.WALL_JUMP.hi
 DEFAULT_PROFILE = "league"  # the keeper fitted to real free kicks (docs/realism.md)
 
 
@@ -126,7 +128,8 @@ class KeeperPanel:
                                    K.DEFAULT_DEPTH_M)
             sideways = gui.add_slider("Sideways (m)", -half_w, half_w, 0.05, 0.0,
                                       hint="+ is the kicker's right", disabled=True)
-            reads = gui.add_slider("Reads the curve (%)", 0.0, 100.0, 5.0, 60.0,
+            reads = gui.add_slider("Reads the curve (%)", *span(limits.KEEPER_READS_CURVE),
+                                   5.0, 60.0,
                                    hint="100: he reads the curve; 0: he expects the ball to "
                                         "fly straight on")
             players = gui.add_dropdown("Players in the wall",
@@ -189,7 +192,7 @@ class KeeperPanel:
             name = choice(c.profile.value, "Keeper", self.profiles)
             usual = flag(c.usual.value, "Usual set-up")
             depth = number(c.depth.value, "Off his line", 0.0, DEPTH_MAX_M, "m")
-            reads = number(c.reads.value, "Reads the curve", 0.0, 100.0, "%")
+            reads = number(c.reads.value, "Reads the curve", *span(limits.KEEPER_READS_CURVE), "%")
             with self.state.lock:
                 s = self.state.scenario
                 half_w = s.goal_width_m / 2
