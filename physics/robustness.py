@@ -135,11 +135,15 @@ class Robustness:
     crossing_categories: np.ndarray  # (k,) index into CATEGORIES
     ellipse: Ellipse | None
     keeper: dict | None = None  # who it was played against (None: an empty goal)
+    # How p_goal and the shares were estimated from the n flights: "control-variate"
+    # (physics/control_variate.py, the default) or "plain" (the share that scored).
+    estimator: str = "plain"
 
     def to_json(self) -> dict:
         e = self.ellipse
         return {
             "n": self.n, "seed": self.seed, "p_goal": self.p_goal, "ci95": list(self.ci95),
+            "estimator": self.estimator,
             "shares": self.shares,
             "ellipse": None if e is None else {
                 "center_m": list(e.center_m), "semi_axes_m": list(e.semi_axes_m),
@@ -149,23 +153,59 @@ class Robustness:
         }
 
 
+ESTIMATORS = ("control-variate", "plain")
+REPORT_FLIGHTS = 300  # control-variate flights for the report (physics/solvers: REPORT_COPIES)
+
+
 def evaluate(scenario: Scenario, kick: Kick, scatter: Scatter, n: int = 2000,
-             seed: int = 0) -> Robustness:
-    """Fly n copies of `kick` under `scatter` (seeded) and summarise them."""
+             seed: int = 0, estimator: str = "control-variate") -> Robustness:
+    """Fly n copies of `kick` under `scatter` (seeded) and summarise them.
+
+    estimator "control-variate" (the default; physics/control_variate.py): P(goal)
+    and the shares from the flights plus a fitted surrogate of the flight, whose
+    95 % interval from 300 flights is about as narrow as plain Monte Carlo's from
+    1,400-2,000 (docs/benchmarks.md); "plain": the share of the copies that scored, with the Wilson interval.
+    Both are unbiased; `n` is the number of flights either way.
+    """
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
     normals = standard_normals(n, seed)
     genes = genes_from_terms(perturbed_terms(terms_array(kick, scenario), scatter, normals),
                              scenario)
-    batch = fly_on(scenario, line_params(scenario), genes)
-    outcomes = keeper_outcomes(scenario, genes, batch)
+    params = line_params(scenario)
+    if estimator == "plain":
+        batch = fly_on(scenario, params, genes)
+        faces = None
+    else:
+        from physics import control_variate as cv
+
+        batch, faces = cv.fly_traced(scenario, params, genes)
+    margin = np.zeros(n)
+    outcomes = batch.outcomes
+    if scenario.keeper is not None:
+        st = keeper.setup(scenario, scenario.keeper)
+        judged = keeper.judge_batch(st, scenario, genes, batch, L.GOAL)
+        outcomes = np.where(judged.saved, L.SAVED, batch.outcomes)
+        margin = judged.margin_m
     cat = categorise(scenario, outcomes, batch.ends_m)
-    goals = int(np.sum(cat == CATEGORIES.index("goal")))
-    shares = {name: float(np.mean(cat == i)) for i, name in enumerate(CATEGORIES)}
     reached = np.isin(outcomes, (L.GOAL, L.NET, L.LINE, L.SAVED))
     points = batch.ends_m[reached][:, 1:3]
+    if estimator == "plain":
+        goals = int(np.sum(cat == CATEGORIES.index("goal")))
+        shares = {name: float(np.mean(cat == i)) for i, name in enumerate(CATEGORIES)}
+        p_goal, ci95 = goals / n, wilson_interval(goals, n)
+        used = "plain"
+    else:
+        line, bounced = cv.line_quantities(params, batch, margin)
+        est = cv.estimate(scenario, params, normals, cat, faces, line, reached, bounced,
+                          CATEGORIES, seed)
+        shares = {name: float(est.shares[i]) for i, name in enumerate(CATEGORIES)}
+        p_goal, ci95, used = est.p_goal, est.ci95, est.method
     return Robustness(
-        kick=kick, n=n, seed=seed, p_goal=goals / n, ci95=wilson_interval(goals, n),
+        kick=kick, n=n, seed=seed, p_goal=p_goal, ci95=ci95,
         shares=shares, crossings_m=points, crossing_categories=cat[reached],
         ellipse=crossing_ellipse(points), keeper=keeper_summary(scenario),
+        estimator=used,
     )
 
 

@@ -41,7 +41,7 @@ from physics.solvers.paper_ga import PaperGA
 
 METHODS = ("default", "paper")
 OBJECTIVES = ("needle", "forgiving")
-REPORT_COPIES = 2000
+REPORT_COPIES = 300  # flights of the P(goal) report (control variate: physics/control_variate.py)
 REPORT_SEED_OFFSET = 1_000_003  # the report's draws are not the ones optimised on
 FORGIVING_SAMPLES = 200
 NEEDLE_SHARE = 0.3  # of a forgiving solve's progress bar
