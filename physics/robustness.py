@@ -164,8 +164,8 @@ def evaluate(scenario: Scenario, kick: Kick, scatter: Scatter, n: int = 2000,
     estimator "control-variate" (the default; physics/control_variate.py): P(goal)
     and the shares from the flights plus a fitted surrogate of the flight, whose
     95 % interval from 300 flights is about as narrow as plain Monte Carlo's from
-    1,400-2,000 (docs/benchmarks.md); "plain": the share of the copies that scored, with the Wilson interval.
-    Both are unbiased; `n` is the number of flights either way.
+    1,400-2,000 (docs/benchmarks.md); "plain": the share of the copies that
+    scored, with the Wilson interval. Both are unbiased; `n` is the number of flights either way.
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")

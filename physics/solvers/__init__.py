@@ -35,6 +35,7 @@ from physics.solvers.engine import (
     run,
 )
 from physics.solvers.forgiving import GENERATIONS as FORGIVING_GENERATIONS
+from physics.solvers.forgiving import SAMPLES as FORGIVING_SAMPLES
 from physics.solvers.forgiving import ForgivingObjective, ForgivingSearch
 from physics.solvers.objectives import Needle
 from physics.solvers.paper_ga import PaperGA
@@ -43,7 +44,6 @@ METHODS = ("default", "paper")
 OBJECTIVES = ("needle", "forgiving")
 REPORT_COPIES = 300  # flights of the P(goal) report (control variate: physics/control_variate.py)
 REPORT_SEED_OFFSET = 1_000_003  # the report's draws are not the ones optimised on
-FORGIVING_SAMPLES = 200
 NEEDLE_SHARE = 0.3  # of a forgiving solve's progress bar
 
 __all__ = ["METHODS", "OBJECTIVES", "Budget", "Progress", "Result", "SolverError",
@@ -139,7 +139,9 @@ def solve(
         needle = result.kick
     if forgiving and (result is None or not result.stop_reasons.get("cancelled")):
         stage = run(
-            ForgivingSearch(scenario, needle, np.random.default_rng(seed)),
+            # A warm start (the atlas's neighbour) is already a forgiving kick: only a
+            # cold start re-aims the needle over the mouth.
+            ForgivingSearch(scenario, needle, np.random.default_rng(seed), aims=start is None),
             ForgivingObjective(scenario, player, forgiving_samples, seed),
             scenario,
             Budget(generations=forgiving_generations, seconds=budget.seconds),
