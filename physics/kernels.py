@@ -958,7 +958,11 @@ def fly_one(p, genes, trace, end):
     g = genes.reshape((1, genes.shape[0]))
     outcomes = np.empty(1, dtype=np.int64)
     ends = end.reshape((1, end.shape[0]))
-    fly_lanes(p, g, 0, 1, trace, ends, outcomes)
+    # first = 0 and count = 1 as int64 values, not the literals 0 and 1: numba types
+    # literal arguments as Literal[int], which compiled a second copy of fly_lanes
+    # (about 30 s of a fresh install's first start, issue 19) beside fly_batch's.
+    one = g.shape[0]
+    fly_lanes(p, g, one - 1, one, trace, ends, outcomes)
     return outcomes[0]
 
 

@@ -17,18 +17,38 @@ import numpy as np
 def _update(y, weights, mean, sigma, pc, ps, C, B, D, generation, consts):
     """One CMA-ES update from the mu best steps y = (x - mean) / sigma, sorted.
 
-    consts = (cs, cc, c1, cmu, damps, chin, mueff). Updates pc, ps, C, B, D in
-    place and returns (new mean, new sigma).
+    consts = (cs, cc, c1, cmu, damps, chin, mueff). Updates pc, ps and C (made
+    symmetric) in place and returns (new mean, new sigma); the caller takes C's
+    eigen-decomposition (B, D) with numpy.
+
+    Plain loops, no `@` and no np.linalg: the matrices are 5x5 or 8x8, and numba's
+    BLAS and LAPACK bindings (with their error-message machinery) took 15 s of a
+    fresh install's first solve to compile (issue 19), against about a second now.
     """
     cs, cc, c1, cmu, damps, chin, mueff = consts
     n = mean.shape[0]
-    yw = weights @ y
+    mu = y.shape[0]
+    yw = np.zeros(n)
+    for k in range(mu):
+        for i in range(n):
+            yw[i] += weights[k] * y[k, i]
     new_mean = mean + sigma * yw
-    inv_sqrt = B @ ((B.T @ yw) / D)
+    bt = np.zeros(n)  # B^T yw / D
+    for j in range(n):
+        acc = 0.0
+        for i in range(n):
+            acc += B[i, j] * yw[i]
+        bt[j] = acc / D[j]
     a = math.sqrt(cs * (2.0 - cs) * mueff)
     for i in range(n):
-        ps[i] = (1.0 - cs) * ps[i] + a * inv_sqrt[i]
-    norm_ps = math.sqrt(np.sum(ps * ps))
+        acc = 0.0
+        for j in range(n):
+            acc += B[i, j] * bt[j]
+        ps[i] = (1.0 - cs) * ps[i] + a * acc
+    norm_ps = 0.0
+    for i in range(n):
+        norm_ps += ps[i] * ps[i]
+    norm_ps = math.sqrt(norm_ps)
     hsig = 1.0 if norm_ps / math.sqrt(1.0 - (1.0 - cs) ** (2 * generation)) < (
         1.4 + 2.0 / (n + 1)) * chin else 0.0
     b = hsig * math.sqrt(cc * (2.0 - cc) * mueff)
@@ -37,18 +57,17 @@ def _update(y, weights, mean, sigma, pc, ps, C, B, D, generation, consts):
     for i in range(n):
         for j in range(n):
             rank_mu = 0.0
-            for k in range(y.shape[0]):
+            for k in range(mu):
                 rank_mu += weights[k] * y[k, i] * y[k, j]
             C[i, j] = ((1.0 - c1 - cmu) * C[i, j]
                        + c1 * (pc[i] * pc[j] + (1.0 - hsig) * cc * (2.0 - cc) * C[i, j])
                        + cmu * rank_mu)
-    new_sigma = min(sigma * math.exp((cs / damps) * (norm_ps / chin - 1.0)), 1.0)
-    sym = 0.5 * (C + C.T)
-    d2, vecs = np.linalg.eigh(sym)
-    C[:, :] = sym
-    B[:, :] = vecs
     for i in range(n):
-        D[i] = math.sqrt(max(d2[i], 1e-30))
+        for j in range(i + 1, n):
+            s = 0.5 * (C[i, j] + C[j, i])
+            C[i, j] = s
+            C[j, i] = s
+    new_sigma = min(sigma * math.exp((cs / damps) * (norm_ps / chin - 1.0)), 1.0)
     return new_mean, new_sigma
 
 
@@ -89,6 +108,9 @@ class CMAES:
         self.mean, self.sigma = _update(y, self.weights, self.mean, self.sigma, self.pc,
                                         self.ps, self.C, self.B, self.D, self.generation,
                                         self.consts)
+        d2, vecs = np.linalg.eigh(self.C)
+        self.B[:, :] = vecs
+        self.D[:] = np.sqrt(np.maximum(d2, 1e-30))
 
     def condition(self) -> float:
         return float((self.D.max() / self.D.min()) ** 2)
