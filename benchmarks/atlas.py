@@ -2,23 +2,29 @@
 same run), the cost of one spot (cold and warm-started, with the keeper) against
 a cold forgiving solve without a keeper, and optionally the whole default grid.
 
-    python benchmarks/atlas.py [--full]
+    python benchmarks/atlas.py [--full] [--code /work/wt19base --code .]
+
+With `--code` (benchmarks/ab.py) the whole benchmark runs once per code path, in a
+subprocess with that PYTHONPATH, one after the other in the same session.
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import tempfile
 import time
+from pathlib import Path
 
-from physics import atlas
-from physics.player import load_player
-from physics.scenario import load
-from physics.solvers import solve
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import ab  # noqa: E402
 
 
 def spot_costs(base, player) -> None:
+    from physics import atlas
+    from physics.solvers import solve
+
     spots = atlas.grid((20.0, 20.5, -6.0, 5.0), 1.0)  # one row of 12
     atlas.solve_block(base, player, spots[:2], 0)  # warm numba up
     rows = []
@@ -41,6 +47,8 @@ def spot_costs(base, player) -> None:
 
 
 def scaling(base, player) -> None:
+    from physics import atlas
+
     region = (20.0, 27.0, -6.0, 5.0)  # 8 rows of 12 = 96 spots, 24 blocks
     n = len(atlas.grid(region, 1.0))
     s = atlas.Settings(player.name, "elite", base.name, region, 1.0, 0)
@@ -55,20 +63,30 @@ def scaling(base, player) -> None:
 
 
 def full(base, player) -> None:
+    from physics import atlas
+
     s = atlas.Settings(player.name, "elite", base.name, atlas.DEFAULT_REGION, 1.0, 0)
     n = len(atlas.grid(s.region, s.spacing_m))
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
         atlas.run(base, player, s, atlas.Store(d, s), workers=2)
         dt = time.perf_counter() - t0
-    print(f"the default grid at 1 m: {n} spots in {dt / 60:.1f} min on two workers "
-          "(target at most 10 min)")
+    print(f"the default grid at 1 m: {n} spots in {dt / 60:.1f} min on two workers, "
+          f"{2 * dt / n:.2f} core-seconds a spot (target at most 3 min)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--full", action="store_true", help="also the whole default grid")
+    ab.add_arguments(parser)
     args = parser.parse_args()
+    if ab.reexec(args, __file__):
+        return
+    import physics
+    from physics.player import load_player
+    from physics.scenario import load
+
+    print(f"code: {physics.__file__}", flush=True)
     base = load("default")
     player = load_player("academy")
     spot_costs(base, player)
