@@ -78,6 +78,9 @@ def full(base, player) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--full", action="store_true", help="also the whole default grid")
+    parser.add_argument("--no-scaling", action="store_true",
+                        help="skip the 96 spots on one and two workers")
+    parser.add_argument("--full-only", action="store_true", help="only the whole default grid")
     ab.add_arguments(parser)
     args = parser.parse_args()
     if ab.reexec(args, __file__):
@@ -89,9 +92,11 @@ def main() -> None:
     print(f"code: {physics.__file__}", flush=True)
     base = load("default")
     player = load_player("academy")
-    spot_costs(base, player)
-    scaling(base, player)
-    if args.full:
+    if not args.full_only:
+        spot_costs(base, player)
+        if not args.no_scaling:
+            scaling(base, player)
+    if args.full or args.full_only:
         full(base, player)
 
 

@@ -5,12 +5,18 @@ the grass (physics/bounce.py), and those judged by the tracking keeper
 predict on 400 shots and freekick calibrate on 200 (issue 18's budgets: P(goal)
 <= 0.05 s, predict <= 2 min, calibrate <= 5 min).
 
-    python benchmarks/p_goal.py [--repeats 20] [--no-commands]
+    python benchmarks/p_goal.py [--repeats 20] [--no-commands] [--code PATH --code PATH]
+
+With `--code` (benchmarks/ab.py) it runs once per code path in a subprocess with
+that PYTHONPATH; the commands run from that path. The evaluate row is the solve's
+report as that code makes it (REPORT_COPIES flights: 2,000 plain copies before
+issue 19, 300 with the control variate after).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -18,13 +24,24 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import ab  # noqa: E402
 
-from physics import keeper as K
-from physics.flight import fly_on, fly_population
-from physics.player import load_player
-from physics.realism.data import SHOTS_CSV
-from physics.robustness import (
+if __name__ == "__main__":  # with --code nothing of physics is imported here
+    _ap = argparse.ArgumentParser(add_help=False)
+    ab.add_arguments(_ap)
+    _known, _ = _ap.parse_known_args()
+    if ab.reexec(_known, __file__):
+        sys.exit(0)
+
+import numpy as np  # noqa: E402
+
+import physics  # noqa: E402
+from physics import keeper as K  # noqa: E402
+from physics.flight import fly_on, fly_population  # noqa: E402
+from physics.player import load_player  # noqa: E402
+from physics.realism.data import SHOTS_CSV  # noqa: E402
+from physics.robustness import (  # noqa: E402
     evaluate,
     genes_from_terms,
     line_params,
@@ -32,10 +49,10 @@ from physics.robustness import (
     standard_normals,
     terms_array,
 )
-from physics.scenario import load
-from physics.solvers import solve
+from physics.scenario import load  # noqa: E402
+from physics.solvers import REPORT_COPIES, solve  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(physics.__file__).resolve().parent.parent  # the code under test
 
 
 def median_s(fn, repeats: int) -> float:
@@ -52,7 +69,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
     ap.add_argument("--no-commands", action="store_true")
+    ab.add_arguments(ap)
     args = ap.parse_args()
+    print(f"code: {physics.__file__} (load {os.getloadavg()[0]:.2f})", flush=True)
     s = load("default")
     player = load_player("academy")
     kick = solve(player.for_scenario(s), seed=0).kick
@@ -69,7 +88,8 @@ def main() -> None:
         ("flights to the first contact (kernel)", lambda: fly_population(p, genes)),
         ("+ after the grass", lambda: fly_on(s, p, genes)),
         ("+ the tracking keeper", judged),
-        ("robustness.evaluate, 2,000 copies", lambda: evaluate(s, kick, player.scatter, 2000)),
+        (f"robustness.evaluate, {REPORT_COPIES} (report)",
+         lambda: evaluate(s, kick, player.scatter, REPORT_COPIES)),
     ]
     batch = fly_on(s, p, genes)
     print(f"default scenario, academy, 2,000 copies: {int(batch.bounce['mask'].sum())} met the "
@@ -97,7 +117,8 @@ def main() -> None:
                  ["calibrate", "--shots", str(two), "--out", str(Path(tmp) / "p.json")])):
             t0 = time.perf_counter()
             out = subprocess.run([sys.executable, "-m", "app.cli", *cmd], cwd=ROOT,
-                                 capture_output=True, text=True)
+                                 capture_output=True, text=True,
+                                 env=dict(os.environ, PYTHONPATH=str(ROOT)))
             took = time.perf_counter() - t0
             status = "ok" if out.returncode == 0 else f"exit {out.returncode}: {out.stderr[-200:]}"
             print(f"{what:40s} {took:7.1f} s (whole process, {status})")
