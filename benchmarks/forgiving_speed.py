@@ -67,6 +67,9 @@ def main() -> None:
             for row in res["rows"]:
                 times[str(code)][row["seed"]].append(row["seconds"])
             kicks[str(code)] = res["rows"]
+    # The common measure runs on the last code path given (the new code's estimator
+    # option; plain Monte Carlo is the same in both).
+    sys.path.insert(0, str(args.code[-1].resolve()))
     from physics.kick import Kick
     from physics.player import load_player
     from physics.robustness import evaluate

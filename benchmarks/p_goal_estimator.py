@@ -10,9 +10,9 @@ from 100,000 plain copies (seed 777); then `--runs` control-variate estimates fr
 `--flights` flights each (seeds 1, 2, ...): their mean against the reference, their
 spread, their reported 95 % half-width against the Wilson half-width of 2,000 plain
 copies at the reference's P(goal), and how many of the intervals cover the
-reference. With `--code`, the cost of `evaluate` as each code path calls it by
-default from the solve (old: 2,000 plain copies; new: 300 flights), median of 15
-after a warm-up, interleaved.
+reference. With `--code`, the cost of `evaluate` in each code path: 2,000 plain
+copies (the solve's report in both), and where the code has it the control
+variate from 300 flights; median of 15 after a warm-up, rounds interleaved.
 """
 
 from __future__ import annotations
@@ -36,14 +36,22 @@ from physics.scenario import load
 from physics.solvers import REPORT_COPIES, solve
 p = load_player("academy"); s = p.for_scenario(load("default"))
 kick = solve(s, "default", seed=0).kick
-evaluate(s, kick, p.scatter, REPORT_COPIES, seed=1)
-ts = []
-for i in range(15):
-    t0 = time.perf_counter(); r = evaluate(s, kick, p.scatter, REPORT_COPIES, seed=2 + i)
-    ts.append(time.perf_counter() - t0)
-print("RESULT " + json.dumps({"code": physics.__file__, "n": REPORT_COPIES,
-                              "median_s": statistics.median(ts),
-                              "half_width": (r.ci95[1] - r.ci95[0]) / 2}))
+out = {"code": physics.__file__}
+kinds = [("plain", 2000, {})]
+try:
+    import physics.control_variate  # noqa: F401  (the new code only)
+    kinds.append(("control-variate", 300, {"estimator": "control-variate"}))
+except ImportError:
+    pass
+for name, n, kw in kinds:
+    evaluate(s, kick, p.scatter, n, seed=1, **kw)
+    ts = []
+    for i in range(15):
+        t0 = time.perf_counter(); r = evaluate(s, kick, p.scatter, n, seed=2 + i, **kw)
+        ts.append(time.perf_counter() - t0)
+    out[name] = {"n": n, "median_s": statistics.median(ts),
+                 "half_width": (r.ci95[1] - r.ci95[0]) / 2}
+print("RESULT " + json.dumps(out))
 """
 
 
@@ -86,7 +94,8 @@ def accuracy(runs: int, flights: int, reference: int) -> None:
         ref = evaluate(s, kick, player.scatter, reference, seed=777, estimator="plain").p_goal
         est, half, cover = [], [], 0
         for k in range(runs):
-            r = evaluate(s, kick, player.scatter, flights, seed=1 + k)
+            r = evaluate(s, kick, player.scatter, flights, seed=1 + k,
+                         estimator="control-variate")
             est.append(r.p_goal)
             half.append((r.ci95[1] - r.ci95[0]) / 2)
             cover += r.ci95[0] <= ref <= r.ci95[1]
@@ -107,10 +116,14 @@ def timing(codes: list[Path], rounds: int) -> None:
             line = [ln for ln in out.stdout.splitlines() if ln.startswith("RESULT ")][-1]
             got[str(code)].append(json.loads(line[7:]))
     for code, rs in got.items():
-        print(f"{code}: evaluate with {rs[0]['n']} flights (the solve's report): median "
-              f"{1000 * statistics.median(r['median_s'] for r in rs):.1f} ms "
-              f"(median of {rounds} rounds x 15), reported half-width "
-              f"{100 * rs[-1]['half_width']:.2f} points (load {os.getloadavg()[0]:.2f})")
+        for name in ("plain", "control-variate"):
+            if name not in rs[0]:
+                continue
+            print(f"{code}: evaluate, {name}, {rs[0][name]['n']} flights: median "
+                  f"{1000 * statistics.median(r[name]['median_s'] for r in rs):.1f} ms "
+                  f"(median of {rounds} rounds x 15), reported half-width "
+                  f"{100 * rs[-1][name]['half_width']:.2f} points "
+                  f"(load {os.getloadavg()[0]:.2f})")
 
 
 def main() -> None:

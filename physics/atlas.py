@@ -53,7 +53,7 @@ DEFAULT_REGION = (17.0, 35.0, -34.0, 34.0)
 BLOCK = 8  # spots per task: one cold start, then warm starts along the row
 COLD_GENERATIONS = 28  # the forgiving search's default (40 before issue 19)
 WARM_GENERATIONS = 12  # 20 before issue 19
-SAMPLES = 64  # common draws per candidate, a Latin hypercube (100 independent ones before)
+SAMPLES = 100  # common draws per candidate, a Latin hypercube (independent ones before)
 NEEDLE_EVALUATIONS = 3000  # the cold start's needle solve (the default method needs ~1000)
 
 

@@ -153,19 +153,20 @@ class Robustness:
         }
 
 
-ESTIMATORS = ("control-variate", "plain")
-REPORT_FLIGHTS = 300  # control-variate flights for the report (physics/solvers: REPORT_COPIES)
+ESTIMATORS = ("plain", "control-variate")
 
 
 def evaluate(scenario: Scenario, kick: Kick, scatter: Scatter, n: int = 2000,
-             seed: int = 0, estimator: str = "control-variate") -> Robustness:
+             seed: int = 0, estimator: str = "plain") -> Robustness:
     """Fly n copies of `kick` under `scatter` (seeded) and summarise them.
 
-    estimator "control-variate" (the default; physics/control_variate.py): P(goal)
-    and the shares from the flights plus a fitted surrogate of the flight, whose
-    95 % interval from 300 flights is about as narrow as plain Monte Carlo's from
-    1,400-2,000 (docs/benchmarks.md); "plain": the share of the copies that
-    scored, with the Wilson interval. Both are unbiased; `n` is the number of flights either way.
+    estimator "plain" (the default): the share of the copies that scored, with the
+    Wilson interval. "control-variate" (physics/control_variate.py, opt-in): P(goal)
+    and the shares from the flights plus a fitted surrogate of the flight; from 300
+    flights its 95 % interval is 1.6-3.0 points wide on the situations of
+    docs/benchmarks.md, against 1.0-2.2 for 2,000 plain copies, so it does not
+    replace them (issue 19's target was the same width from 300). Both are
+    unbiased; `n` is the number of flights either way.
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")

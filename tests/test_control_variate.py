@@ -45,7 +45,7 @@ def situations():
 
 def test_the_estimate_agrees_with_plain_monte_carlo_within_its_interval(situations):
     for name, s, kick, ref in situations:
-        r = evaluate(s, kick, ACADEMY.scatter, 300, seed=5)
+        r = evaluate(s, kick, ACADEMY.scatter, 300, seed=5, estimator="control-variate")
         assert r.estimator == "control-variate"
         ref_sd = math.sqrt(ref.p_goal * (1 - ref.p_goal) / REFERENCE_COPIES)
         half = (r.ci95[1] - r.ci95[0]) / 2
@@ -61,7 +61,7 @@ def test_its_interval_covers_and_is_narrower_than_plain_at_the_same_flights(situ
     covered, cv_half, plain_half = 0, [], []
     seeds = range(12)
     for seed in seeds:
-        r = evaluate(s, kick, ACADEMY.scatter, 300, seed=1000 + seed)
+        r = evaluate(s, kick, ACADEMY.scatter, 300, seed=1000 + seed, estimator="control-variate")
         lo, hi = r.ci95
         covered += lo <= ref.p_goal <= hi
         cv_half.append((hi - lo) / 2)
@@ -73,13 +73,14 @@ def test_its_interval_covers_and_is_narrower_than_plain_at_the_same_flights(situ
 
 def test_few_flights_fall_back_to_plain_monte_carlo_and_bad_input_is_named():
     kick = solve(DEFAULT, "default", seed=0).kick
-    r = evaluate(DEFAULT, kick, ACADEMY.scatter, n=cv.MIN_FLIGHTS - 1, seed=2)
+    r = evaluate(DEFAULT, kick, ACADEMY.scatter, n=cv.MIN_FLIGHTS - 1, seed=2,
+                 estimator="control-variate")
     assert r.estimator == "plain" and 0.0 <= r.ci95[0] <= r.p_goal <= r.ci95[1] <= 1.0
-    one = evaluate(DEFAULT, kick, ACADEMY.scatter, n=1, seed=2)
+    one = evaluate(DEFAULT, kick, ACADEMY.scatter, n=1, seed=2, estimator="control-variate")
     assert one.n == 1 and one.p_goal in (0.0, 1.0)
     with pytest.raises(ValueError, match="number of copies must be at least 1, got 0"):
         evaluate(DEFAULT, kick, ACADEMY.scatter, n=0)
-    with pytest.raises(ValueError, match="estimator must be one of control-variate, plain"):
+    with pytest.raises(ValueError, match="estimator must be one of plain, control-variate"):
         evaluate(DEFAULT, kick, ACADEMY.scatter, n=300, estimator="sobol")
     with pytest.raises(ValueError, match="draws must be 'lhs' or 'independent'"):
         ForgivingObjective(DEFAULT, ACADEMY, 10, 0, draws="halton")
@@ -145,9 +146,9 @@ def test_latin_hypercube_draws_fill_every_stratum_once(n, seed):
 
 def test_the_forgiving_kick_beats_the_needle_and_a_reference_from_the_old_search():
     """Default scenario, academy, seed 0: the old search (40 generations, 200 draws)
-    found a kick scoring 39.0 % (2,000 copies); the faster one must find one that
+    found a kick scoring 39.0 % (20,000 copies); the faster one must find one that
     scores clearly more than the needle kick and at least 34 % (its 12,000-copy
-    P(goal) was 37.8 % on 20,000 copies)."""
+    P(goal) was 36.2 % on 20,000 copies)."""
     s = ACADEMY.for_scenario(DEFAULT)
     r = solve(s, "default", seed=0, objective="forgiving", player=ACADEMY)
     forgiving = evaluate(s, r.kick, ACADEMY.scatter, 6000, seed=7, estimator="plain").p_goal

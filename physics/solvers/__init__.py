@@ -42,7 +42,8 @@ from physics.solvers.paper_ga import PaperGA
 
 METHODS = ("default", "paper")
 OBJECTIVES = ("needle", "forgiving")
-REPORT_COPIES = 300  # flights of the P(goal) report (control variate: physics/control_variate.py)
+REPORT_COPIES = 2000  # copies of the P(goal) report (plain Monte Carlo, as before issue 19)
+REPORT_ESTIMATOR = "plain"  # the control variate (physics/control_variate.py) is opt-in
 REPORT_SEED_OFFSET = 1_000_003  # the report's draws are not the ones optimised on
 NEEDLE_SHARE = 0.3  # of a forgiving solve's progress bar
 
@@ -162,10 +163,11 @@ def solve(
     if player is None or result.stop_reasons.get("cancelled"):
         return result
     report_seed = seed + REPORT_SEED_OFFSET
-    robustness = evaluate(scenario, result.kick, player.scatter, report_copies, report_seed)
+    robustness = evaluate(scenario, result.kick, player.scatter, report_copies, report_seed,
+                          REPORT_ESTIMATOR)
     needle_robustness = None
     if forgiving and compare_needle:
         needle_robustness = evaluate(scenario, needle, player.scatter, report_copies,
-                                     report_seed)
+                                     report_seed, REPORT_ESTIMATOR)
     return dataclasses.replace(result, robustness=robustness,
                                needle_robustness=needle_robustness)

@@ -24,16 +24,16 @@ the kick is pushed away from where he can get to.
 player's ranges, starts from the best of a spread of aims: its first round flies
 the needle solution and the needle kick re-aimed at a grid of points over the mouth
 (`AIM_POINTS_M`, by the crossing point's Jacobian in launch and azimuth, three
-flights), and CMA-ES starts from the one that scores best. Starting from the
-needle alone, the search spent most of its 40 generations walking away from the
-corner the needle aims at, and on some seeds (1 and 2 of the default scenario)
-stopped far from the best kick with fewer. The pipeline
+flights), and CMA-ES runs from the one that scores best for 13 generations, then
+from the next best for the other 14: the landscape has several basins (round the
+wall or over it, one corner or the other), and one short run from one start was
+stuck in a poor one on some seeds (P(goal) 11-25 % where the others found 33-40 %). The pipeline
 (physics/solvers/__init__.py) runs both on the one engine. The reported P(goal)
 comes from fresh draws (another seed), not the ones optimised on.
 
 The common draws are a Latin hypercube in the five terms (`lhs_normals`): each
-term's draws fill its normal's strata evenly, so 64 of them give the objective
-about as smooth and as unbiased a picture as 200 independent ones did.
+term's draws fill its normal's strata evenly; 100 of them replace the 200
+independent ones used before issue 19 (64 were too few: the search was misled).
 """
 
 from __future__ import annotations
@@ -64,7 +64,9 @@ TILT_RANGE_DEG = (-180.0, 180.0)
 GENERATIONS = 28  # the first round (the aims) included; 40 before (issue 19)
 POPSIZE = 12  # CMA-ES candidates a generation
 SIGMA0 = 0.08  # CMA-ES starting step, in the unit cube of the ranges
-SAMPLES = 64  # common draws per candidate; 200 independent ones before (issue 19)
+RESTARTS = 2  # CMA-ES runs: from the best aim, then from the next best
+SWITCH_AT = 13  # generations of the first run
+SAMPLES = 100  # common draws a candidate, a Latin hypercube (200 independent before issue 19)
 TILT = 4  # the column of the spin-axis tilt among the searched terms
 # Where the first round re-aims the needle kick (y across, z up, metres in the goal
 # mouth of 7.32 x 2.44 m): inside the posts and the bar by a ball or two.
@@ -185,6 +187,9 @@ class ForgivingSearch:
         self.best = Best()
         self._u: np.ndarray | None = None
         self._started = False
+        self._generation = 0
+        self._second: np.ndarray | None = None
+        self.switch_at = SWITCH_AT
 
     def aimed(self, first: np.ndarray) -> np.ndarray:
         """The start re-aimed at AIM_POINTS_M, in the unit cube: launch and azimuth
@@ -232,8 +237,15 @@ class ForgivingSearch:
         self.best.offer(genes, batch, cost)
         if self._started:
             self.es.tell(u, cost)
+            self._generation += 1
+            if self._generation == self.switch_at and self._second is not None:
+                # The landscape has several basins (curl round the wall, or over it; one
+                # corner or the other): the second run starts from the next-best aim.
+                self.es = CMAES(self._second, self.sigma0, self.popsize, self.rng)
         else:
-            self.es = CMAES(u[int(np.argmin(cost))], self.sigma0, self.popsize, self.rng)
+            order = np.argsort(cost, kind="stable")
+            self.es = CMAES(u[order[0]], self.sigma0, self.popsize, self.rng)
+            self._second = u[order[1]] if RESTARTS > 1 and len(order) > 1 else None
         self._started = True
 
     def stop(self) -> dict[str, object]:
