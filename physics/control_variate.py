@@ -1,11 +1,16 @@
-"""P(goal) from a few hundred flights: Monte Carlo with a cross-fitted control variate.
+"""P(goal) from a few hundred flights: Monte Carlo with a cross-fitted control variate
+(opt-in: `physics.robustness.evaluate(..., estimator="control-variate")`).
+
+Measured (docs/benchmarks.md, issue 19): unbiased against 100,000 plain copies, its
+intervals cover, but from 300 flights its interval is wider than 2,000 plain copies'
+on five of six situations and it takes about as long, so the reports stay plain.
 
 Plain Monte Carlo (physics/robustness.py) scores each copy 1 or 0 and needs about
 2,000 copies for a 95 % interval of +-2 points. Most of that variance is spent on
 copies far from any edge (deep in the net, or well over the bar), whose outcome a
 smooth model of the flight predicts for certain. So:
 
-1. Fly n copies (the solve's report flies 300), each with its trajectory (physics.kernels.fly_one),
+1. Fly n copies (300 in benchmarks/p_goal_estimator.py), each with its trajectory (fly_one),
    and read off the continuous quantities the outcome is decided by: where the ball
    passes the wall's front and back faces (across, height, time), where it crosses
    the goal line (y, z) and the keeper's margin (physics/keeper.py).
