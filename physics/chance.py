@@ -17,12 +17,12 @@ import numpy as np
 from physics import keeper, launch
 from physics.core import layout as L
 from physics.flight import fly_on
+from physics.intervals import Z_95, wilson_interval  # noqa: F401  (re-exported)
 from physics.kick import Kick
 from physics.player import Scatter
 from physics.scenario import Scenario
 
 CHI2_2DOF_95 = 5.991464547107979  # the 95 % ellipse of a 2-D normal
-Z_95 = 1.959963984540054
 # "saved": would have scored, but the keeper got a hand to it (physics/keeper.py).
 CATEGORIES = ("goal", "wall", "over", "wide", "frame", "short", "saved")
 
@@ -72,17 +72,6 @@ def categorise(scenario: Scenario, outcomes: np.ndarray, ends: np.ndarray) -> np
     cat[past & ~wide] = CATEGORIES.index("over")
     cat[wide] = CATEGORIES.index("wide")
     return cat
-
-
-def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, float]:
-    """The Wilson score interval for a binomial proportion."""
-    p = successes / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    lo = 0.0 if successes == 0 else max(0.0, centre - half)  # exact ends, not 1e-19 off
-    hi = 1.0 if successes == n else min(1.0, centre + half)
-    return lo, min(hi, 1.0)
 
 
 @dataclass(frozen=True)
@@ -135,11 +124,15 @@ class Robustness:
     crossing_categories: np.ndarray  # (k,) index into CATEGORIES
     ellipse: Ellipse | None
     keeper: dict | None = None  # who it was played against (None: an empty goal)
+    # How p_goal and the shares were estimated from the n flights: "control-variate"
+    # (physics/control_variate.py, the default) or "plain" (the share that scored).
+    estimator: str = "plain"
 
     def to_json(self) -> dict:
         e = self.ellipse
         return {
             "n": self.n, "seed": self.seed, "p_goal": self.p_goal, "ci95": list(self.ci95),
+            "estimator": self.estimator,
             "shares": self.shares,
             "ellipse": None if e is None else {
                 "center_m": list(e.center_m), "semi_axes_m": list(e.semi_axes_m),
@@ -149,23 +142,60 @@ class Robustness:
         }
 
 
+ESTIMATORS = ("plain", "control-variate")
+
+
 def evaluate(scenario: Scenario, kick: Kick, scatter: Scatter, n: int = 2000,
-             seed: int = 0) -> Robustness:
-    """Fly n copies of `kick` under `scatter` (seeded) and summarise them."""
+             seed: int = 0, estimator: str = "plain") -> Robustness:
+    """Fly n copies of `kick` under `scatter` (seeded) and summarise them.
+
+    estimator "plain" (the default): the share of the copies that scored, with the
+    Wilson interval. "control-variate" (physics/control_variate.py, opt-in): P(goal)
+    and the shares from the flights plus a fitted surrogate of the flight; from 300
+    flights its 95 % interval is 1.6-3.0 points wide on the situations of
+    docs/benchmarks.md, against 1.0-2.2 for 2,000 plain copies, so it does not
+    replace them (issue 19's target was the same width from 300). Both are
+    unbiased; `n` is the number of flights either way.
+    """
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
     normals = standard_normals(n, seed)
     genes = genes_from_terms(perturbed_terms(terms_array(kick, scenario), scatter, normals),
                              scenario)
-    batch = fly_on(scenario, line_params(scenario), genes)
-    outcomes = keeper_outcomes(scenario, genes, batch)
+    params = line_params(scenario)
+    if estimator == "plain":
+        batch = fly_on(scenario, params, genes)
+        faces = None
+    else:
+        from physics import control_variate as cv
+
+        batch, faces = cv.fly_traced(scenario, params, genes)
+    margin = np.zeros(n)
+    outcomes = batch.outcomes
+    if scenario.keeper is not None:
+        st = keeper.setup(scenario, scenario.keeper)
+        judged = keeper.judge_batch(st, scenario, genes, batch, L.GOAL)
+        outcomes = np.where(judged.saved, L.SAVED, batch.outcomes)
+        margin = judged.margin_m
     cat = categorise(scenario, outcomes, batch.ends_m)
-    goals = int(np.sum(cat == CATEGORIES.index("goal")))
-    shares = {name: float(np.mean(cat == i)) for i, name in enumerate(CATEGORIES)}
     reached = np.isin(outcomes, (L.GOAL, L.NET, L.LINE, L.SAVED))
     points = batch.ends_m[reached][:, 1:3]
+    if estimator == "plain":
+        goals = int(np.sum(cat == CATEGORIES.index("goal")))
+        shares = {name: float(np.mean(cat == i)) for i, name in enumerate(CATEGORIES)}
+        p_goal, ci95 = goals / n, wilson_interval(goals, n)
+        used = "plain"
+    else:
+        line, bounced = cv.line_quantities(params, batch, margin)
+        est = cv.estimate(scenario, params, normals, cat, faces, line, reached, bounced,
+                          CATEGORIES, seed)
+        shares = {name: float(est.shares[i]) for i, name in enumerate(CATEGORIES)}
+        p_goal, ci95, used = est.p_goal, est.ci95, est.method
     return Robustness(
-        kick=kick, n=n, seed=seed, p_goal=goals / n, ci95=wilson_interval(goals, n),
+        kick=kick, n=n, seed=seed, p_goal=p_goal, ci95=ci95,
         shares=shares, crossings_m=points, crossing_categories=cat[reached],
         ellipse=crossing_ellipse(points), keeper=keeper_summary(scenario),
+        estimator=used,
     )
 
 

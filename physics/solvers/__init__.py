@@ -15,7 +15,7 @@ from physics.solvers.methods import METHODS, OBJECTIVES
 
 _HOMES = {
     "solve": "pipeline", "budget_for": "pipeline", "make_optimizer": "pipeline",
-    "REPORT_COPIES": "pipeline", "REPORT_SEED_OFFSET": "pipeline",
+    "REPORT_COPIES": "pipeline", "REPORT_ESTIMATOR": "pipeline", "REPORT_SEED_OFFSET": "pipeline",
     "FORGIVING_SAMPLES": "pipeline", "NEEDLE_SHARE": "pipeline",
     "Budget": "engine", "Progress": "engine", "Result": "engine", "SolverError": "engine",
 }

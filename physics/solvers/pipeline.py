@@ -35,13 +35,14 @@ from physics.solvers.engine import (
     run,
 )
 from physics.solvers.forgiving import GENERATIONS as FORGIVING_GENERATIONS
+from physics.solvers.forgiving import SAMPLES as FORGIVING_SAMPLES
 from physics.solvers.forgiving import ForgivingObjective, ForgivingSearch
 from physics.solvers.methods import METHODS, OBJECTIVES, method_class
 from physics.solvers.objectives import Needle
 
-REPORT_COPIES = 2000
+REPORT_COPIES = 2000  # copies of the P(goal) report (plain Monte Carlo, as before issue 19)
+REPORT_ESTIMATOR = "plain"  # the control variate (physics/control_variate.py) is opt-in
 REPORT_SEED_OFFSET = 1_000_003  # the report's draws are not the ones optimised on
-FORGIVING_SAMPLES = 200
 NEEDLE_SHARE = 0.3  # of a forgiving solve's progress bar
 
 def make_optimizer(method: str, scenario: Scenario, seed: int,
@@ -131,7 +132,9 @@ def solve(
         needle = result.kick
     if forgiving and (result is None or not result.stop_reasons.get("cancelled")):
         stage = run(
-            ForgivingSearch(scenario, needle, np.random.default_rng(seed)),
+            # A warm start (the atlas's neighbour) is already a forgiving kick: only a
+            # cold start re-aims the needle over the mouth.
+            ForgivingSearch(scenario, needle, np.random.default_rng(seed), aims=start is None),
             ForgivingObjective(scenario, player, forgiving_samples, seed),
             scenario,
             Budget(generations=forgiving_generations, seconds=budget.seconds),
@@ -152,10 +155,11 @@ def solve(
     if player is None or result.stop_reasons.get("cancelled"):
         return result
     report_seed = seed + REPORT_SEED_OFFSET
-    robustness = evaluate(scenario, result.kick, player.scatter, report_copies, report_seed)
+    robustness = evaluate(scenario, result.kick, player.scatter, report_copies, report_seed,
+                          REPORT_ESTIMATOR)
     needle_robustness = None
     if forgiving and compare_needle:
         needle_robustness = evaluate(scenario, needle, player.scatter, report_copies,
-                                     report_seed)
+                                     report_seed, REPORT_ESTIMATOR)
     return dataclasses.replace(result, robustness=robustness,
                                needle_robustness=needle_robustness)
