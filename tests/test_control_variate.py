@@ -17,7 +17,6 @@ from physics.core import layout as L
 from physics.player import load_player
 from physics.scenario import load
 from physics.solvers import solve
-from physics.solvers.forgiving import ForgivingObjective, lhs_normals
 
 DEFAULT = load("default")
 ACADEMY = load_player("academy")
@@ -82,10 +81,6 @@ def test_few_flights_fall_back_to_plain_monte_carlo_and_bad_input_is_named():
         evaluate(DEFAULT, kick, ACADEMY.scatter, n=0)
     with pytest.raises(ValueError, match="estimator must be one of plain, control-variate"):
         evaluate(DEFAULT, kick, ACADEMY.scatter, n=300, estimator="sobol")
-    with pytest.raises(ValueError, match="draws must be 'lhs' or 'independent'"):
-        ForgivingObjective(DEFAULT, ACADEMY, 10, 0, draws="halton")
-    with pytest.raises(ValueError, match="number of draws must be at least 1, got 0"):
-        lhs_normals(0, 0)
 
 
 def test_traced_flights_are_the_batch_flights():
@@ -131,24 +126,10 @@ def test_the_wall_top_is_the_kernels(t):
     assert cv.wall_top(p, np.array([t]))[0] == pytest.approx(kernels.wall_top(p, t))
 
 
-@settings(max_examples=25, deadline=None)
-@given(n=st.integers(1, 300), seed=st.integers(0, 2**31))
-def test_latin_hypercube_draws_fill_every_stratum_once(n, seed):
-    z = lhs_normals(n, seed)
-    assert z.shape == (n, 5) and np.all(np.isfinite(z))
-    from statistics import NormalDist
-
-    u = np.array([[NormalDist().cdf(v) for v in row] for row in z])
-    strata = np.floor(u * n).astype(int)
-    for col in strata.T:
-        assert sorted(np.clip(col, 0, n - 1)) == list(range(n))
-
-
 def test_the_forgiving_kick_beats_the_needle_and_a_reference_from_the_old_search():
-    """Default scenario, academy, seed 0: the old search (40 generations, 200 draws)
-    found a kick scoring 39.0 % (20,000 copies); the faster one must find one that
-    scores clearly more than the needle kick and at least 34 % (its 12,000-copy
-    P(goal) was 36.2 % on 20,000 copies)."""
+    """Default scenario, academy, seed 0: the search (40 generations, 200 draws) finds
+    a kick scoring 39.0 % on 20,000 plain copies; it must score clearly more than the
+    needle kick and at least 34 % here (6,000 copies: a standard error of 0.6 points)."""
     s = ACADEMY.for_scenario(DEFAULT)
     r = solve(s, "default", seed=0, objective="forgiving", player=ACADEMY)
     forgiving = evaluate(s, r.kick, ACADEMY.scatter, 6000, seed=7, estimator="plain").p_goal

@@ -57,9 +57,9 @@ MIN_SPACING_M = limits.ATLAS_MIN_SPACING_M
 MAX_SPOTS = 20_000
 DEFAULT_REGION = limits.ATLAS_DEFAULT_REGION
 BLOCK = 8  # spots per task: one cold start, then warm starts along the row
-COLD_GENERATIONS = 28  # the forgiving search's default (40 before issue 19)
-WARM_GENERATIONS = 12  # 20 before issue 19
-SAMPLES = 100  # common draws per candidate, a Latin hypercube (independent ones before)
+COLD_GENERATIONS = 40
+WARM_GENERATIONS = 20
+SAMPLES = 100  # common draws per candidate (the report uses 2,000 fresh ones)
 NEEDLE_EVALUATIONS = 3000  # the cold start's needle solve (the default method needs ~1000)
 
 

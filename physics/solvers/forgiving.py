@@ -21,19 +21,9 @@ Against a keeper, a copy that would score counts sigmoid(m_i / delta) times
 the kick is pushed away from where he can get to.
 
 `ForgivingSearch`, CMA-ES (physics/solvers/cmaes.py) on the unit cube of the
-player's ranges, starts from the best of a spread of aims: its first round flies
-the needle solution and the needle kick re-aimed at a grid of points over the mouth
-(`AIM_POINTS_M`, by the crossing point's Jacobian in launch and azimuth, three
-flights), and CMA-ES runs from the one that scores best for 13 generations, then
-from the next best for the other 14: the landscape has several basins (round the
-wall or over it, one corner or the other), and one short run from one start was
-stuck in a poor one on some seeds (P(goal) 11-25 % where the others found 33-40 %). The pipeline
+player's ranges, starts from the needle solution; the pipeline
 (physics/solvers/__init__.py) runs both on the one engine. The reported P(goal)
 comes from fresh draws (another seed), not the ones optimised on.
-
-The common draws are a Latin hypercube in the five terms (`lhs_normals`): each
-term's draws fill its normal's strata evenly; 100 of them replace the 200
-independent ones used before issue 19 (64 were too few: the search was misled).
 """
 
 from __future__ import annotations
@@ -61,31 +51,8 @@ PREFERENCE_WEIGHT = 0.05
 LAUNCH_RANGE_DEG = (-2.0, 35.0)
 AZIMUTH_RANGE_DEG = (-25.0, 25.0)
 TILT_RANGE_DEG = (-180.0, 180.0)
-GENERATIONS = 28  # the first round (the aims) included; 40 before (issue 19)
-POPSIZE = 12  # CMA-ES candidates a generation
-SIGMA0 = 0.08  # CMA-ES starting step, in the unit cube of the ranges
-RESTARTS = 2  # CMA-ES runs: from the best aim, then from the next best
-SWITCH_AT = 13  # generations of the first run
-SAMPLES = 100  # common draws a candidate, a Latin hypercube (200 independent before issue 19)
+GENERATIONS = 40
 TILT = 4  # the column of the spin-axis tilt among the searched terms
-# Where the first round re-aims the needle kick (y across, z up, metres in the goal
-# mouth of 7.32 x 2.44 m): inside the posts and the bar by a ball or two.
-AIM_POINTS_M = tuple((y, z) for y in (-2.6, -1.3, 0.0, 1.3, 2.6) for z in (0.5, 1.2, 1.8))
-
-
-def lhs_normals(n: int, seed: int, d: int = 5) -> np.ndarray:
-    """(n, d) standard normals from a Latin hypercube: in each column, one draw in
-    each of n equal-probability strata, at a uniform place inside it, the strata's
-    order shuffled per column (seeded). The normal quantile is statistics'
-    (Wichura's AS241, exact to double precision), so scipy is not imported."""
-    from statistics import NormalDist
-
-    if n < 1:
-        raise ValueError(f"the number of draws must be at least 1, got {n}")
-    rng = np.random.default_rng([seed, 0x1A5])
-    u = (rng.permuted(np.tile(np.arange(n), (d, 1)), axis=1).T + rng.random((n, d))) / n
-    inv = NormalDist().inv_cdf
-    return np.array([[inv(min(max(v, 1e-300), 1 - 1e-16)) for v in row] for row in u])
 
 
 def term_bounds(scenario: Scenario) -> np.ndarray:
@@ -116,15 +83,10 @@ class ForgivingObjective:
 
     name = "forgiving"
 
-    def __init__(self, scenario: Scenario, profile: PlayerProfile, n_samples: int, seed: int,
-                 draws: str = "lhs"):
+    def __init__(self, scenario: Scenario, profile: PlayerProfile, n_samples: int, seed: int):
         self.scenario = scenario
         self.params = line_params(scenario)
-        if draws not in ("lhs", "independent"):
-            raise ValueError(f"draws must be 'lhs' or 'independent', got {draws!r}")
-        normals = lhs_normals(n_samples, seed) if draws == "lhs" else \
-            standard_normals(n_samples, seed)
-        self.normals = np.vstack([np.zeros((1, 5)), normals])
+        self.normals = np.vstack([np.zeros((1, 5)), standard_normals(n_samples, seed)])
         self.scatter = profile.scatter
         self.target = np.array(scenario.target_m[1:])
         self.keeper = None if scenario.keeper is None else keeper.setup(scenario,
@@ -168,7 +130,7 @@ class ForgivingSearch:
     azimuth, spin, tilt; no rifle spin), as an ask/tell optimizer on genes."""
 
     def __init__(self, scenario: Scenario, start: Kick, rng: np.random.Generator,
-                 popsize: int | None = None, sigma0: float | None = None, aims: bool = True):
+                 popsize: int = 12, sigma0: float = 0.08):
         self.scenario = scenario
         bounds = term_bounds(scenario)
         self.lo = bounds[:, 0]
@@ -177,41 +139,10 @@ class ForgivingSearch:
         first = terms_array(start, scenario)[:5]
         first[4] = (first[4] + 180.0) % 360.0 - 180.0
         self.u0 = np.clip((first - self.lo) / self.span, 0.0, 1.0)
-        self.starts = self.u0[None, :]
-        if aims:
-            self.starts = np.vstack([self.starts, self.aimed(first)])
-        self.rng = rng
-        self.sigma0 = SIGMA0 if sigma0 is None else sigma0
-        self.popsize = POPSIZE if popsize is None else popsize
-        self.es: CMAES | None = None
+        self.es = CMAES(self.u0, sigma0, popsize, rng)
         self.best = Best()
         self._u: np.ndarray | None = None
         self._started = False
-        self._generation = 0
-        self._second: np.ndarray | None = None
-        self.switch_at = SWITCH_AT
-
-    def aimed(self, first: np.ndarray) -> np.ndarray:
-        """The start re-aimed at AIM_POINTS_M, in the unit cube: launch and azimuth
-        moved by the inverse of the crossing point's Jacobian in them (forward
-        differences of 0.5 degrees, flown without the keeper)."""
-        step = np.zeros((3, 6))
-        step[:, :5] = first
-        step[1, 1] += 0.5
-        step[2, 2] += 0.5
-        batch = fly_on(self.scenario, line_params(self.scenario),
-                       genes_from_terms(step, self.scenario))
-        if not np.all(np.isin(batch.outcomes, (L.GOAL, L.NET, L.LINE))):
-            return np.empty((0, 5))  # the start or a step does not reach the line: no map
-        yz = batch.ends_m[:, 1:3]
-        jac = np.column_stack([yz[1] - yz[0], yz[2] - yz[0]]) / 0.5  # d(y, z)/d(launch, az)
-        if abs(np.linalg.det(jac)) < 1e-9:
-            return np.empty((0, 5))
-        moves = np.linalg.solve(jac, (np.array(AIM_POINTS_M) - yz[0]).T).T
-        out = np.repeat(first[None, :], len(moves), axis=0)
-        out[:, 1] += moves[:, 0]
-        out[:, 2] += moves[:, 1]
-        return np.clip((out - self.lo) / self.span, 0.0, 1.0)
 
     def to_genes(self, u: np.ndarray) -> np.ndarray:
         terms = np.zeros((len(u), 6))
@@ -223,9 +154,8 @@ class ForgivingSearch:
         return genes_from_terms(terms, self.scenario)
 
     def ask(self) -> np.ndarray:
-        # The first round scores the starting kick and its re-aimed copies, so the
-        # best is never worse than the start; CMA-ES starts from the best of them.
-        self._u = self.starts if not self._started else self.es.ask()
+        # The first round scores the starting kick alone, so the best is never worse.
+        self._u = self.u0[None, :] if not self._started else self.es.ask()
         return self.to_genes(self._u)
 
     def tell(self, genes: np.ndarray, batch: BatchResult) -> None:
@@ -237,20 +167,9 @@ class ForgivingSearch:
         self.best.offer(genes, batch, cost)
         if self._started:
             self.es.tell(u, cost)
-            self._generation += 1
-            if self._generation == self.switch_at and self._second is not None:
-                # The landscape has several basins (curl round the wall, or over it; one
-                # corner or the other): the second run starts from the next-best aim.
-                self.es = CMAES(self._second, self.sigma0, self.popsize, self.rng)
-        else:
-            order = np.argsort(cost, kind="stable")
-            self.es = CMAES(u[order[0]], self.sigma0, self.popsize, self.rng)
-            self._second = u[order[1]] if RESTARTS > 1 and len(order) > 1 else None
         self._started = True
 
     def stop(self) -> dict[str, object]:
-        if self.es is None:
-            return {}
         return {"converged": self.es.sigma} if self.es.sigma < 1e-4 else {}
 
 

@@ -35,13 +35,13 @@ from physics.solvers.engine import (
     run,
 )
 from physics.solvers.forgiving import GENERATIONS as FORGIVING_GENERATIONS
-from physics.solvers.forgiving import SAMPLES as FORGIVING_SAMPLES
 from physics.solvers.forgiving import ForgivingObjective, ForgivingSearch
 from physics.solvers.methods import METHODS, OBJECTIVES, method_class
 from physics.solvers.objectives import Needle
 
 REPORT_COPIES = 2000  # copies of the P(goal) report (plain Monte Carlo, as before issue 19)
 REPORT_ESTIMATOR = "plain"  # the control variate (physics/control_variate.py) is opt-in
+FORGIVING_SAMPLES = 200
 REPORT_SEED_OFFSET = 1_000_003  # the report's draws are not the ones optimised on
 NEEDLE_SHARE = 0.3  # of a forgiving solve's progress bar
 
@@ -132,9 +132,7 @@ def solve(
         needle = result.kick
     if forgiving and (result is None or not result.stop_reasons.get("cancelled")):
         stage = run(
-            # A warm start (the atlas's neighbour) is already a forgiving kick: only a
-            # cold start re-aims the needle over the mouth.
-            ForgivingSearch(scenario, needle, np.random.default_rng(seed), aims=start is None),
+            ForgivingSearch(scenario, needle, np.random.default_rng(seed)),
             ForgivingObjective(scenario, player, forgiving_samples, seed),
             scenario,
             Budget(generations=forgiving_generations, seconds=budget.seconds),
