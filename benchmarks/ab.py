@@ -37,9 +37,8 @@ def alias_old_layout() -> None:
     modules (a no-op on the current layout)."""
     import importlib
     import importlib.util
-    import types
-
     import os
+    import types
 
     import physics
 
