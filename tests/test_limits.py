@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 import pytest
-import viser
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -121,13 +120,8 @@ def test_finite_is_one_test(value):
 
 
 @pytest.fixture(scope="module")
-def app():
-    from app.gui.main import build_app
-
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    a = build_app(server, "default", start=False)
-    yield a
-    server.stop()
+def app(built_app):
+    return built_app
 
 
 def test_the_gui_reads_its_bounds_from_the_table(app):

@@ -6,19 +6,14 @@ the shared situation."""
 from __future__ import annotations
 
 import pytest
-import viser
 
-from app.gui.main import build_app
 from app.web import viser_internals as vi
 from app.web.roles import SITUATION_MESSAGES
 
 
 @pytest.fixture(scope="module")
-def app():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    a = build_app(server, "default", start=False)
-    yield a
-    server.stop()
+def app(built_app):
+    return built_app
 
 
 def test_every_situation_message_passes_the_roles_first(app):
