@@ -1,6 +1,7 @@
 """App streaming benchmark: the same solve headless and through the app's worker
 (streaming the best-so-far flight to two connected websocket clients at about
-30 Hz), in one process and one run, plus the click-to-first-stream latency.
+30 Hz), in one process and one run, plus the click-to-first-stream latency and a
+drag's release-to-result time.
 
     python benchmarks/streaming.py [--repeat 5] [--method paper]
 """
@@ -21,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from viser_clients import connect_clients  # noqa: E402
 
 from app.gui.main import build_app  # noqa: E402
+from app.gui.worker import RESOLVE_QUIET_S  # noqa: E402
 from physics.solvers import solve  # noqa: E402
 
 
@@ -53,6 +55,7 @@ def main() -> None:
         elapsed = time.perf_counter() - t0
         streamed.append(app.worker.last_result.seconds)
         rates.append((app.worker.publishes - before) / elapsed)
+    release = release_to_result(app, args.repeat)
     stop.set()
     for ws in sockets:
         ws.close()
@@ -65,6 +68,28 @@ def main() -> None:
     print(f"stream rate           median {np.median(rates):.1f} updates/s (at least 10)")
     print(f"click to first stream median {np.median(first) * 1000:.1f} ms, "
           f"worst {max(first) * 1000:.1f} ms (limit 500 ms)")
+    print(f"release to result     median {np.median(release):.2f} s, worst {max(release):.2f} s "
+          f"(a target drag of 15 updates, solved on release with the default method; "
+          f"the wait for quiet is {RESOLVE_QUIET_S} s of it)")
+
+
+def release_to_result(app, repeat: int) -> list[float]:
+    """Seconds from a drag's last slider update to the solved kick on screen: the
+    burst is one solve, started once the screens are quiet (app/gui/worker.py)."""
+    c = app.controls.c
+    c.method.value = "default"
+    times = []
+    for i in range(repeat):
+        end = 2.0 if i % 2 == 0 else -2.0
+        resolves = app.worker.resolves
+        for y in np.linspace(-end, end, 15):
+            c.target_y.value = round(float(y), 2)
+            time.sleep(0.01)
+        released = time.perf_counter()
+        while app.worker.resolves == resolves or app.state.solving or app.view.pending:
+            time.sleep(0.001)
+        times.append(time.perf_counter() - released)
+    return times
 
 
 if __name__ == "__main__":

@@ -50,7 +50,7 @@ def test_solve_streams_and_fills_the_result_panel(app):
     pts = app.scene.best_line.points
     assert len(pts) > 10
     assert np.linalg.norm(pts[-1, 1] - np.array(app.state.scenario.target_m)) < 1e-3
-    x, best, mean = app.panels.plot.data
+    x, best, mean = app.view.plot.data
     assert len(x) == len(app.state.history) and np.all(best <= mean + 1e-9)  # log10 Pi
     assert not app.panels.solve_button.disabled and app.panels.stop_button.disabled
     # The solved kick is what the ball replays.

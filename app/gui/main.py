@@ -19,7 +19,7 @@ from app.gui.panels.keeper import KeeperPanel
 from app.gui.player_view import PlayerViews
 from app.gui.scene import Scene
 from app.gui.state import AppState, WallLayout
-from app.gui.view import Panels, View, add_plot
+from app.gui.view import Panels, View
 from app.gui.worker import Worker
 from app.web import viser_internals as vi
 from app.web.guard import GuiGuard
@@ -90,9 +90,8 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
         result = gui.add_markdown("Press **Solve** to find the kick.")
         picture = gui.add_html("", visible=False)
         robustness = gui.add_markdown("")
-        plot = add_plot(server)
-    panels = Panels(solve_button, stop_button, progress, status, plot, result, picture,
-                    robustness)
+    panels = Panels(solve_button=solve_button, stop_button=stop_button, progress=progress,
+                    status=status, result=result, picture=picture, robustness=robustness)
     view = View(server, scene, panels)
 
     def notify(title: str, body: str) -> None:  # every screen (App.notify_all's words)
@@ -130,7 +129,10 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
         for sync in controls.listeners:
             sync()
 
-    view.connect(comparison_note=air.c.comparison, session_note=coaching.c.note,
+    view.connect(situation_note=controls.c.where, whatif_note=controls.c.whatif_note,
+                 details=controls.c.details, plot=controls.c.plot,
+                 demo_note=controls.demo_note,
+                 comparison_note=air.c.comparison, session_note=coaching.c.note,
                  atlas_panel=atlas_panel, follow_ball=after_move)
     animator = Animator(state, scene)
     animator.on_frame.append(framing.follow)  # the follow camera rides with the ball

@@ -30,13 +30,12 @@ MAX_DRAWN_KICKS = 250  # a session's kicks drawn (the rest summarised): see docs
 DRAWN_POINTS = 30  # samples per drawn measured kick
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Panels:
     solve_button: viser.GuiButtonHandle
     stop_button: viser.GuiButtonHandle
     progress: viser.GuiProgressBarHandle
     status: viser.GuiMarkdownHandle
-    plot: viser.GuiUplotHandle
     result: viser.GuiMarkdownHandle
     picture: viser.GuiHtmlHandle
     robustness: viser.GuiMarkdownHandle
@@ -87,12 +86,13 @@ class View:
         self.card_state = ""  # "final", "best so far", "previous" or "" (no kick)
         self.solving = False
         self.pending = False  # a solve on release is due (the worker sets it)
-        self.situation_note = None  # Target & wall's words for its signed sliders (controls)
-        # The other panels' places the view writes, handed over once by `connect`
-        # (the panels are built after the view and the worker they talk to).
+        # The panels' places the view writes, handed over once by `connect` (the panels
+        # are built after the view and the worker they talk to).
+        self.situation_note: viser.GuiMarkdownHandle | None = None  # Target & wall, in words
         self.comparison_note: viser.GuiMarkdownHandle | None = None  # Air: the two models
         self.session_note: viser.GuiMarkdownHandle | None = None  # Measured kicks
         self.demo_note: viser.GuiMarkdownHandle | None = None  # Demo (the controls)
+        self.plot: viser.GuiUplotHandle | None = None  # Advanced: the convergence plot
         self.atlas_panel = None  # app.gui.panels.atlas.AtlasPanel: its toggle and progress
         self._follow_ball: Callable[[], None] | None = None  # the sliders follow the ball
         self._scenario: Scenario | None = None
@@ -111,10 +111,19 @@ class View:
             GHOST_LINE, np.zeros((1, 2, 3), np.float32), GHOST_COLOR, thickness=2.0,
             thickness_units="screen", visible=False)
 
-    def connect(self, *, comparison_note: viser.GuiMarkdownHandle,
+    def connect(self, *, situation_note: viser.GuiMarkdownHandle,
+                whatif_note: viser.GuiMarkdownHandle, details: viser.GuiMarkdownHandle,
+                plot: viser.GuiUplotHandle, demo_note: viser.GuiMarkdownHandle,
+                comparison_note: viser.GuiMarkdownHandle,
                 session_note: viser.GuiMarkdownHandle, atlas_panel,
                 follow_ball: Callable[[], None]) -> None:
-        """The panels' places the worker's results go (app/gui/main.py, once)."""
+        """The panels' places the worker's results go (app/gui/main.py, once, before the
+        worker starts)."""
+        self.situation_note = situation_note
+        self.whatif_note = whatif_note
+        self.details = details
+        self.plot = plot
+        self.demo_note = demo_note
         self.comparison_note = comparison_note
         self.session_note = session_note
         self.atlas_panel = atlas_panel
@@ -137,15 +146,9 @@ class View:
         if self.atlas_panel is not None:
             self.atlas_panel.progress(job)
 
-    def attach_advanced(self, plot: viser.GuiUplotHandle,
-                        details: viser.GuiMarkdownHandle) -> None:
-        """The convergence plot and the numbers live under *Advanced* (app/gui/panels/controls.py
-        builds the folder); the plot first made with the Solve folder goes."""
-        old = self.panels.plot
-        self.panels.plot = plot
-        self.details = details
-        if old is not plot:
-            old.remove()
+    def _draw_history(self, data) -> None:
+        if self.plot is not None:  # None only before `connect`
+            self.plot.data = data
 
     def set_card(self, text: str) -> None:
         """The result card: the panel's result markdown, and every listener."""
@@ -238,7 +241,7 @@ class View:
             if p.trajectory is not None:
                 self.show_ghost(None)  # the new flight has arrived
             self.panels.progress.value = 100.0 * p.fraction
-            self.panels.plot.data = history_arrays(history)
+            self._draw_history(history_arrays(history))
             if p.stage == "forgiving":
                 self.panels.status.content = (
                     f"Looking for the kick that scores most often: "
@@ -268,7 +271,7 @@ class View:
             self.scene.show_best(result.flight)
             self.show_ghost(None)
             self.panels.progress.value = 100.0
-            self.panels.plot.data = history_arrays(history)
+            self._draw_history(history_arrays(history))
             kind = "the kick that scores most often" if forgiving else "the kick"
             if "cancelled" in result.stop_reasons:
                 head = "Stopped: the best kick found before Stop."
@@ -392,7 +395,7 @@ class View:
             if self.last_flight is not None:
                 self.show_ghost(self.last_flight)  # until the new flight arrives
             self.panels.progress.value = 0.0
-            self.panels.plot.data = empty_plot()
+            self._draw_history(empty_plot())
             self._card = None
             self.last_flight = None
             self.render_card("")

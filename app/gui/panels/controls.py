@@ -47,7 +47,7 @@ def scenario_choices(extra_dir: Path | None) -> dict[str, str]:
     return choices
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Controls:
     target_y: viser.GuiSliderHandle
     target_z: viser.GuiSliderHandle
@@ -74,8 +74,12 @@ class Controls:
     tilt: viser.GuiSliderHandle
     play: viser.GuiButtonHandle
     slow: viser.GuiDropdownHandle
-    resolve: viser.GuiCheckboxHandle | None = None  # solve on release
-    whatif_note: viser.GuiMarkdownHandle | None = None  # the what-if kick in words
+    resolve: viser.GuiCheckboxHandle  # solve on release
+    # The places the view writes (handed to it once, by app/gui/main.py's View.connect):
+    where: viser.GuiMarkdownHandle  # Target & wall's signed sliders, in words
+    whatif_note: viser.GuiMarkdownHandle  # the what-if kick in words
+    details: viser.GuiMarkdownHandle  # Advanced: the numbers
+    plot: viser.GuiUplotHandle  # Advanced: the convergence plot
     syncing: bool = False
 
 
@@ -106,9 +110,7 @@ class ControlPanel:
             return handle
 
         with gui.add_folder("Target & wall"):
-            where = gui.add_markdown(rc.aim_point_words(s))
-            if getattr(self.worker, "view", None) is not None:
-                self.worker.view.situation_note = where  # kept in words on every change
+            where = gui.add_markdown(rc.aim_point_words(s))  # kept in words on every change
             target_y = noted(gui.add_slider(
                 "Target across (m)", -half_w, half_w, 0.01, s.target_m[1],
                 hint="across the goal mouth, from the middle: to the kicker's left below 0, "
@@ -168,10 +170,6 @@ class ControlPanel:
             ranges = gui.add_dropdown("Search ranges", list(RANGES), initial_value="scenario")
             details = gui.add_markdown("")
             plot = add_plot(self.server)
-        if self.worker is not None and getattr(self.worker, "view", None) is not None \
-                and hasattr(self.worker.view, "attach_advanced"):
-            self.worker.view.attach_advanced(plot, details)
-            self.worker.view.whatif_note = whatif_note
         with gui.add_folder("Replay & camera", expand_by_default=False):
             play = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
             slow = gui.add_dropdown("Speed", list(SLOW_MOTION), initial_value="real time")
@@ -183,15 +181,17 @@ class ControlPanel:
                                          hint="for an audience: famous free kicks rebuilt in "
                                               "the model, then live solves, each replayed")
             demo_note = gui.add_markdown("")
-        c = Controls(target_y, target_z, wall_on, wall_distance, wall_offset, wall_width,
-                     wall_height, wall_yaw, ball_x, ball_y, scenario, player, method,
-                     objective, generations, seed, ranges, whatif_on, speed, launch, azimuth,
-                     spin, tilt, play, slow, resolve, whatif_note)
+        c = Controls(
+            target_y=target_y, target_z=target_z, wall_on=wall_on, wall_distance=wall_distance,
+            wall_offset=wall_offset, wall_width=wall_width, wall_height=wall_height,
+            wall_yaw=wall_yaw, ball_x=ball_x, ball_y=ball_y, scenario=scenario, player=player,
+            method=method, objective=objective, generations=generations, seed=seed,
+            ranges=ranges, whatif_on=whatif_on, speed=speed, launch=launch, azimuth=azimuth,
+            spin=spin, tilt=tilt, play=play, slow=slow, resolve=resolve, where=where,
+            whatif_note=whatif_note, details=details, plot=plot)
         resolve.on_update(self.on_resolve)
         self.demo_button, self.demo_note = demo_button, demo_note
         demo_button.on_click(self.on_demo)
-        if self.worker is not None and getattr(self.worker, "view", None) is not None:
-            self.worker.view.demo_note = demo_note
         from app.gui.demo import Demo
 
         self.demo = Demo(self.worker.show_demo, self.worker.demo_shown, self.set_camera,
@@ -356,16 +356,20 @@ class ControlPanel:
         if isinstance(value, bool):
             self.worker.resolve_on_release = value
 
-    def whatif_from_best(self) -> bool:
+    def whatif_from_best(self) -> LaunchTerms | None:
         """Set the what-if sliders to the solved kick (when there is one), so the
-        coach starts from it; False when there is nothing solved."""
+        coach starts from it, and return its exact terms; None when nothing is solved.
+
+        The sliders show the kick on their steps (0.5 km/h, 10 rpm...), but the first
+        flight is the solved kick itself: a needle kick rounded to the sliders can be
+        saved, and the coach who has touched nothing must see the solve's outcome."""
         from physics.kick import to_launch_terms
 
         with self.state.lock:
             best = self.state.best
             s = self.state.scenario
         if best is None:
-            return False
+            return None
         t = to_launch_terms(best.kick, s.ball_position_m, s.target_m)
         c = self.c
         c.syncing = True
@@ -376,14 +380,15 @@ class ControlPanel:
                 handle.value = on_slider(handle, value)
         finally:
             c.syncing = False
-        return True
+        return t
 
     def on_whatif(self, event) -> None:
         c = self.c
         if c.syncing:
             return
+        exact = None
         if getattr(event, "target", None) is c.whatif_on and c.whatif_on.value is True:
-            self.whatif_from_best()  # start from the solved kick
+            exact = self.whatif_from_best()  # start from the solved kick
         with self.state.lock:
             values = (c.speed.value, c.launch.value, c.azimuth.value, c.spin.value, c.tilt.value)
             if not all(finite(v) for v in values):
@@ -391,6 +396,8 @@ class ControlPanel:
                 return
             if not c.whatif_on.value:
                 self.state.manual = None
+            elif exact is not None:
+                self.state.manual = exact
             else:
                 self.state.manual = LaunchTerms(
                     speed_mps=c.speed.value / 3.6, launch_deg=c.launch.value,
