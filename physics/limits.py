@@ -163,24 +163,24 @@ MAX_SESSION_CSV_BYTES = 1_000_000  # a session of about 1000 kicks (the app's up
 # ------------------------------------------------------------------ the scenario file
 # Physical ranges (docs/scenarios.md), wide enough for any pitch, ball and venue on
 # Earth (and a vacuum: density and gravity may be 0), narrow enough that no flight
-# overflows: (lo, hi, unit, lo excluded).
-RANGES: dict[str, tuple[float, float, str, bool]] = {
-    "ball.radius": (0.05, 0.5, "m", False),
-    "ball.mass": (0.05, 2.0, "kg", False),
+# overflows; by the scenario file's field name (physics/scenario.py checks them).
+SCENARIO_RANGES: dict[str, Range] = {
+    "ball.radius": Range(0.05, 0.5, "m"),
+    "ball.mass": Range(0.05, 2.0, "kg"),
     # A mouth far wider than a real goal's 7.32 x 2.44 m is allowed: an "open goal"
     # of 400 x 200 m is how the tests catch every crossing of the goal line.
-    "goal.width": (1.0, 1000.0, "m", False),
-    "goal.height": (0.5, 500.0, "m", False),
-    "goal.depth": (0.1, 5.0, "m", False),
-    "air.density": (0.0, 5.0, "kg/m^3", False),
-    "air.viscosity": (1e-6, 1e-3, "Pa s", False),
-    "gravity": (0.0, 30.0, "m/s^2", False),
-    "t_max": (0.0, 30.0, "s", True),
-    "spin_decay_s": (0.0, 1e6, "s", True),
-    "wall.width": (0.1, 20.0, "m", False),
-    "wall.thickness": (0.05, 2.0, "m", False),
-    "wall.height": (0.1, 4.0, "m", False),
-    "wall.yaw_deg": (-360.0, 360.0, "deg", False),
+    "goal.width": Range(1.0, 1000.0, "m"),
+    "goal.height": Range(0.5, 500.0, "m"),
+    "goal.depth": Range(0.1, 5.0, "m"),
+    "air.density": Range(0.0, 5.0, "kg/m^3"),
+    "air.viscosity": Range(1e-6, 1e-3, "Pa s"),
+    "gravity": Range(0.0, 30.0, "m/s^2"),
+    "t_max": Range(0.0, 30.0, "s", lo_open=True),
+    "spin_decay_s": Range(0.0, 1e6, "s", lo_open=True),
+    "wall.width": Range(0.1, 20.0, "m"),
+    "wall.thickness": Range(0.05, 2.0, "m"),
+    "wall.height": Range(0.1, 4.0, "m"),
+    "wall.yaw_deg": Range(-360.0, 360.0, "deg"),
 }
 MAX_WIND_MPS = 50.0  # per component; a severe gale is about 25 m/s
 MAX_PITCH_X_M = 120.0  # the longest pitch the Laws allow
@@ -196,3 +196,17 @@ MAX_SEARCH_COMPONENT = 1e3  # direction and axis are normalised: only their size
 # keeps a wide margin.
 MAX_DT_S = {"euler": 0.002, "rk4": 0.05}
 MIN_DT_S = 1e-5
+
+
+# ------------------------------------------------------------- an observed flight
+# What can be observed of a flight, within a pitch (a session file's optional columns):
+# a crossing anywhere along the goal line up to 30 m high, a landing on any pitch the
+# Laws allow (and 10 m behind the goal line, over the bar), a flight time up to 10 s
+# (a 60 m/s kick straight up stays 12 s).
+OBSERVED: dict[str, Range] = {
+    "cross_y_m": Range(-MAX_PITCH_Y_M, MAX_PITCH_Y_M, "m"),
+    "cross_z_m": Range(0.0, 30.0, "m"),
+    "land_x_m": Range(-10.0, MAX_PITCH_X_M, "m"),
+    "land_y_m": Range(-MAX_PITCH_Y_M, MAX_PITCH_Y_M, "m"),
+    "flight_time_s": Range(0.05, 10.0, "s"),
+}

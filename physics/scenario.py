@@ -25,7 +25,7 @@ from physics.limits import (  # the scenario file's ranges, in the one table
     MAX_SEARCH_COMPONENT,
     MAX_WIND_MPS,
     MIN_DT_S,
-    RANGES,
+    SCENARIO_RANGES,
 )
 from physics.pitch import GOAL_WIDTH_M
 
@@ -480,8 +480,9 @@ def _check_ranges(s: Scenario) -> None:
     known. Runs on every Scenario, from a file or from `replace` (the app, the API)."""
     def num(path: str, value: Any, lo: float | None = None, hi: float | None = None,
             unit: str = "", lo_open: bool = False) -> float:
-        if path in RANGES and lo is None:
-            lo, hi, unit, lo_open = RANGES[path]
+        if path in SCENARIO_RANGES and lo is None:
+            r = SCENARIO_RANGES[path]
+            lo, hi, unit, lo_open = r.lo, r.hi, r.unit, r.lo_open
         return schema.number(value, path, ScenarioError, lo, hi, unit, lo_open)
 
     schema.text(s.name, "name", ScenarioError, 200)

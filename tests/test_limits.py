@@ -57,6 +57,28 @@ def test_an_open_end_is_out():
         Range(5.0, 5.0)
 
 
+def test_a_scenario_file_and_an_observed_flight_are_checked_against_the_table():
+    """The scenario file's ranges and a session's observed columns are rows of the
+    table too: a value just past a row's end is refused, naming the field."""
+    from physics.coaching.session import OBSERVED_COLUMNS, parse_observed
+    from physics.scenario import ScenarioError, from_dict
+    from physics.scenario import load as load_scenario
+
+    assert all(isinstance(r, Range) for r in limits.SCENARIO_RANGES.values())
+    assert set(limits.OBSERVED) == set(OBSERVED_COLUMNS)
+    gravity = limits.SCENARIO_RANGES["gravity"]
+    raw = load_scenario("default").to_json()
+    raw["gravity"] = gravity.hi * 1.01
+    with pytest.raises(ScenarioError, match="gravity"):
+        from_dict(raw)
+    raw["gravity"] = gravity.hi
+    assert from_dict(raw).gravity_mps2 == gravity.hi
+    height = limits.OBSERVED["cross_z_m"]
+    assert parse_observed({"cross_y_m": "1.0", "cross_z_m": f"{height.hi}"}) is not None
+    with pytest.raises(KickError, match="cross_z_m"):
+        parse_observed({"cross_y_m": "1.0", "cross_z_m": f"{height.hi + 0.1}"})
+
+
 def test_the_laws_of_the_game():
     """Law 1: the goal 7.32 x 2.44 m, the penalty area 16.5 m deep and 40.32 m wide,
     the goal area 5.5 m deep and 18.32 m wide; Law 13: 9.15 m."""

@@ -64,16 +64,6 @@ CONTACT_COLUMNS = ("contact_left_cm", "contact_up_cm")
 EXPORT_COLUMNS = ("line", "outcome", "end_x_m", "end_y_m", "end_z_m", "miss_cm", "correction")
 OPTIONAL_COLUMNS = ("label", "speed_kmh", "rifle_deg", *CONTACT_COLUMNS, *OBSERVED_COLUMNS,
                     *EXPORT_COLUMNS)
-# What can be observed of a flight, within a pitch: a crossing anywhere along the goal
-# line up to 30 m high, a landing on any pitch the Laws allow (and 10 m behind the goal
-# line, over the bar), a flight time up to 10 s (a 60 m/s kick straight up stays 12 s).
-OBSERVED_RANGES = {
-    "cross_y_m": (-45.0, 45.0, "m"),
-    "cross_z_m": (0.0, 30.0, "m"),
-    "land_x_m": (-10.0, 120.0, "m"),
-    "land_y_m": (-45.0, 45.0, "m"),
-    "flight_time_s": (0.05, 10.0, "s"),
-}
 
 
 class SessionError(ValueError):
@@ -220,10 +210,11 @@ def parse_observed(row: dict) -> Observed | None:
     """The optional observation columns: each in range, pairs given whole, and a
     crossing or a landing (not both: a ball that crossed the line landed behind it)."""
     values = {}
-    for name, (lo, hi, unit) in OBSERVED_RANGES.items():
+    for name, r in limits.OBSERVED.items():  # by column
         v = _cell(row, name)
-        if v is not None and not lo <= v <= hi:
-            raise KickError(f"column '{name}' must lie in [{lo:g}, {hi:g}] {unit}, got {v:g}")
+        if v is not None and not r.contains(v):
+            raise KickError(f"column '{name}' must lie in [{r.lo:g}, {r.hi:g}] {r.unit}, "
+                            f"got {v:g}")
         values[name] = v
     for a, b in (("cross_y_m", "cross_z_m"), ("land_x_m", "land_y_m")):
         if (values[a] is None) != (values[b] is None):
