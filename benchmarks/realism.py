@@ -16,7 +16,9 @@ Steps (each printed):
    logistic model fitted on the same folds;
 5. the one specialist (Messi, 211 shots) calibrated from his outcomes alone; the
    shipped profiles re-anchored on the league taker;
-6. the elite player's most forgiving kick on the default scenario.
+6. the most forgiving kick of three profiles, on the default scenario and on the
+   league set piece from 22 m central;
+7. a league taker's P(goal) from five spots, read from the shipped fit.
 """
 
 from __future__ import annotations
@@ -260,21 +262,43 @@ def main() -> None:
     print(f"   league taker scores {100 * np.sum(shots.outcome == GOAL) / len(shots):.1f} % "
           f"in the data; the model from the same spots {100 * p_cv[:, GOAL].mean():.1f} %")
 
-    # 6. The elite player's forgiving kick on the default scenario.
     if FIT_JSON.exists() and not args.quick:
-        from physics.solvers import solve
-
-        s = load("default")
-        for name in ("elite", "league", "academy"):
-            pl = load_player(name)
-            r = solve(pl.for_scenario(s), "default", seed=0, objective="forgiving", player=pl)
-            print(f"6. {name} forgiving kick, default scenario ({s.keeper.profile.name} keeper): "
-                  f"P(goal) {100 * r.robustness.p_goal:.1f} % "
-                  f"[{100 * r.robustness.ci95[0]:.1f}-{100 * r.robustness.ci95[1]:.1f}], "
-                  f"shares {json.dumps({k: round(v, 3) for k, v in r.robustness.shares.items()})}")
+        forgiving_kicks()
+        league_table()
     if args.figure:
         draw(deciles)
     print(f"done in {time.perf_counter() - t_all:.0f} s")
+
+
+def forgiving_kicks() -> None:
+    """6. The most forgiving kick of three profiles, seed 0, on the default scenario
+    and on the league set piece from 22 m central (the wall the atlas uses)."""
+    from physics.realism.league import set_piece
+    from physics.solvers import solve
+
+    base = load("default")
+    for where, s in (("default scenario", base),
+                     ("league set piece 22 m central", set_piece(base, (22.0, 0.0)))):
+        for name in ("elite", "league", "academy"):
+            pl = load_player(name)
+            r = solve(pl.for_scenario(s), "default", seed=0, objective="forgiving", player=pl)
+            print(f"6. {name} forgiving kick, {where} ({s.keeper.profile.name} keeper): "
+                  f"P(goal) {100 * r.robustness.p_goal:.1f} % "
+                  f"[{100 * r.robustness.ci95[0]:.1f}-{100 * r.robustness.ci95[1]:.1f}], "
+                  f"shares {json.dumps({k: round(v, 3) for k, v in r.robustness.shares.items()})}")
+
+
+def league_table() -> None:
+    """7. A league taker's P(goal) from a few spots (physics.realism.league's table,
+    read from the shipped fit: what the app's card and the atlas's league column say)."""
+    from physics.realism.league import league_probs, load_fit
+
+    load_fit.cache_clear()
+    spots = ((17.0, 0.0), (22.0, 0.0), (22.0, 8.0), (27.0, 0.0), (32.0, 0.0))
+    p = league_probs(np.array([x for x, _ in spots]), np.array([y for _, y in spots]))
+    for (x, y), row in zip(spots, p, strict=True):
+        shares = ", ".join(f"{c} {100 * v:.1f} %" for c, v in zip(CLASSES, row, strict=True))
+        print(f"7. league taker from {x:g} m out, {y:g} m across: {shares}")
 
 
 def write_players(best: dict, specialist: dict | None = None) -> None:
