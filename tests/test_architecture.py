@@ -159,3 +159,32 @@ def test_the_laws_of_the_game_are_written_once():
                           for t in tokenize.generate_tokens(f.readline)
                           if t.type == tokenize.NUMBER and t.string in laws]
     assert found == []
+
+
+def writes_into_a_view(source: str) -> list[int]:
+    """Lines that assign an attribute reached through a `.view` (`self.worker.view.note
+    = handle`): a panel patching the view after it is built."""
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        targets = (node.targets if isinstance(node, ast.Assign)
+                   else [node.target] if isinstance(node, ast.AugAssign | ast.AnnAssign)
+                   else [])
+        for target in targets:
+            chain = target.value if isinstance(target, ast.Attribute) else None
+            while isinstance(chain, ast.Attribute):
+                if chain.attr == "view":
+                    lines.append(node.lineno)
+                    break
+                chain = chain.value
+    return lines
+
+
+def test_no_panel_writes_into_the_view():
+    """The view is handed every panel place once, by View.connect in app/gui/main.py;
+    a panel that set `worker.view.X` itself would be built in a hidden order."""
+    assert writes_into_a_view("self.worker.view.demo_note = note\n") == [1]  # it can fail
+    assert writes_into_a_view("self.view_note = note\nview.show(1)\n") == []
+    found = {str(p.relative_to(ROOT)): lines
+             for p in sorted((ROOT / "app" / "gui" / "panels").glob("*.py"))
+             if (lines := writes_into_a_view(p.read_text(encoding="utf-8")))}
+    assert not found, f"panels write into the view: {found}"
