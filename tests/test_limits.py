@@ -62,12 +62,11 @@ def test_a_scenario_file_and_an_observed_flight_are_checked_against_the_table():
     table too: a value just past a row's end is refused, naming the field."""
     from physics.coaching.session import OBSERVED_COLUMNS, parse_observed
     from physics.scenario import ScenarioError, from_dict
-    from physics.scenario import load as load_scenario
 
     assert all(isinstance(r, Range) for r in limits.SCENARIO_RANGES.values())
     assert set(limits.OBSERVED) == set(OBSERVED_COLUMNS)
     gravity = limits.SCENARIO_RANGES["gravity"]
-    raw = load_scenario("default").to_json()
+    raw = load("default").to_json()
     raw["gravity"] = gravity.hi * 1.01
     with pytest.raises(ScenarioError, match="gravity"):
         from_dict(raw)
