@@ -16,7 +16,7 @@ import numpy as np
 
 from physics import keeper, launch
 from physics.core import layout as L
-from physics.flight import fly_on
+from physics.flight import fly_on, wide_of_posts
 from physics.intervals import Z_95, wilson_interval  # noqa: F401  (re-exported)
 from physics.kick import Kick
 from physics.player import Scatter
@@ -48,6 +48,8 @@ def perturbed_terms(terms: np.ndarray, scatter: Scatter, normals: np.ndarray) ->
     """Copies of one kick's terms with the scatter applied to the first five."""
     out = np.repeat(np.asarray(terms, dtype=np.float64)[None, :], len(normals), axis=0)
     out[:, :5] += normals * np.asarray(scatter.as_tuple())
+    if scatter.spin_fraction:
+        out[:, 3] += normals[:, 3] * scatter.spin_fraction * abs(float(terms[3]))
     return out
 
 
@@ -61,14 +63,13 @@ def line_params(scenario: Scenario) -> np.ndarray:
 def categorise(scenario: Scenario, outcomes: np.ndarray, ends: np.ndarray) -> np.ndarray:
     """Index into CATEGORIES of each copy, from flights stopped at the goal line
     (outcomes already judged by the keeper: see `keeper_outcomes`)."""
-    contact = scenario.ball_radius_m if scenario.contact == "sphere" else 0.0
     cat = np.full(len(outcomes), CATEGORIES.index("short"))
     cat[outcomes == L.GOAL] = CATEGORIES.index("goal")
     cat[outcomes == L.SAVED] = CATEGORIES.index("saved")
     cat[outcomes == L.WALL] = CATEGORIES.index("wall")
     cat[outcomes == L.NET] = CATEGORIES.index("frame")
     past = outcomes == L.LINE
-    wide = past & (np.abs(ends[:, 1]) >= scenario.goal_width_m / 2 + contact)
+    wide = past & wide_of_posts(scenario, ends[:, 1])
     cat[past & ~wide] = CATEGORIES.index("over")
     cat[wide] = CATEGORIES.index("wide")
     return cat
@@ -172,17 +173,26 @@ def evaluate(scenario: Scenario, kick: Kick, scatter: Scatter, n: int = 2000,
         batch, faces = cv.fly_traced(scenario, params, genes)
     margin = np.zeros(n)
     outcomes = batch.outcomes
+    p_save = np.zeros(n)
     if scenario.keeper is not None:
         st = keeper.setup(scenario, scenario.keeper)
-        judged = keeper.judge_batch(st, scenario, genes, batch, L.GOAL)
+        # Each copy's save is drawn from his P(save) (seeded, so a report repeats);
+        # P(goal) and the shares use the probabilities themselves, which is the
+        # same expectation with less noise.
+        draws = np.random.default_rng([seed, 1]).random(n)
+        judged = keeper.judge_batch(st, scenario, genes, batch, L.GOAL, draws)
         outcomes = np.where(judged.saved, L.SAVED, batch.outcomes)
         margin = judged.margin_m
+        p_save = judged.p_save
     cat = categorise(scenario, outcomes, batch.ends_m)
     reached = np.isin(outcomes, (L.GOAL, L.NET, L.LINE, L.SAVED))
     points = batch.ends_m[reached][:, 1:3]
     if estimator == "plain":
-        goals = int(np.sum(cat == CATEGORIES.index("goal")))
         shares = {name: float(np.mean(cat == i)) for i, name in enumerate(CATEGORIES)}
+        would = batch.outcomes == L.GOAL
+        goals = float(np.sum(would * (1.0 - p_save)))
+        shares["goal"] = goals / n
+        shares["saved"] = float(np.sum(would * p_save)) / n
         p_goal, ci95 = goals / n, wilson_interval(goals, n)
         used = "plain"
     else:

@@ -29,7 +29,10 @@ class Flight:
     """One flown kick: samples at each step, and where and why it stopped."""
 
     kick: Kick
-    outcome: str  # goal, wall, ground, net, timeout
+    # goal, saved, wall, net (the frame or the side netting), over, wide, short
+    # (stopped before the line), timeout; "ground" only where the model ends a
+    # flight at its first contact (the paper's, Remark 6).
+    outcome: str
     t_s: float
     end_m: np.ndarray  # (3,)
     cost: float  # eq. (4.1)
@@ -46,6 +49,19 @@ class Flight:
     @property
     def scored(self) -> bool:
         return self.outcome == "goal"
+
+    @property
+    def carry_m(self) -> float | None:
+        """Horizontal distance from the strike to the first bounce, if it bounced."""
+        if self.bounce is None or not bool(self.bounce["mask"][0]):
+            return None
+        d = self.bounce["r_m"][0][:2] - self.positions_m[0][:2]
+        return float(np.hypot(*d))
+
+    @property
+    def total_m(self) -> float:
+        """Horizontal distance from the strike to where the flight ended."""
+        return float(np.hypot(*(self.end_m[:2] - self.positions_m[0][:2])))
 
     def crossing(self) -> Crossing | None:
         """Where the ball's centre crosses the goal line: linear interpolation between
@@ -87,11 +103,17 @@ def simulate(scenario: Scenario, kick: Kick, integrator: str | None = None,
     if integrator is not None and integrator != scenario.integrator:
         scenario = scenario.replace(integrator=integrator)
     p = scenario.params()
-    flight = simulate_params(p, kick)
     if after_grass is None:
         after_grass = bounce.applies(scenario)
+    if after_grass:
+        # A miss ends where it crosses the goal line (over or wide), as a coach
+        # names it, not 70 m behind the goal after the bounce.
+        p[layout.STOP_AT_LINE] = 1.0
+    flight = simulate_params(p, kick)
     if flight.outcome == "ground" and after_grass:
         flight = _after_grass(p, scenario, flight)
+    if after_grass:
+        flight = _named_miss(scenario, flight)
     if scenario.keeper is None or flight.outcome != "goal":
         return flight
     from physics.keeper import judge_flight
@@ -101,6 +123,24 @@ def simulate(scenario: Scenario, kick: Kick, integrator: str | None = None,
         return flight
     return dataclasses.replace(flight, outcome=layout.Outcome.SAVED.label,
                                cost=flight.cost + scenario.cost_weights[1])
+
+
+def wide_of_posts(scenario: Scenario, y_m: np.ndarray | float) -> np.ndarray:
+    """Whether a ball crossing the goal line at y_m, outside the mouth, is wide of
+    the posts (else it went over the bar): the one rule for both names."""
+    contact = scenario.ball_radius_m if scenario.contact == "sphere" else 0.0
+    return np.abs(np.asarray(y_m)) >= scenario.goal_width_m / 2 + contact
+
+
+def _named_miss(scenario: Scenario, flight: Flight) -> Flight:
+    """A flight stopped at the line outside the mouth is "over" or "wide"; one that
+    stopped on the grass before it is "short"."""
+    if flight.outcome == layout.Outcome.LINE.label:
+        name = "wide" if bool(wide_of_posts(scenario, flight.end_m[1])) else "over"
+        return dataclasses.replace(flight, outcome=name)
+    if flight.outcome == layout.Outcome.GROUND.label:
+        return dataclasses.replace(flight, outcome="short")
+    return flight
 
 
 def _after_grass(p: np.ndarray, scenario: Scenario, flight: Flight) -> Flight:

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy.special import ndtr
 
 from physics.core import tracking as T
 from physics.files import KEEPERS_DIR, read_named_json, shipped
@@ -72,6 +73,20 @@ TRACKING_FIELDS = {
     "lag_s": (0.0, 0.5),
 }
 TRACKING_DEFAULTS = {"gain_per_s": 8.0, "lag_s": 0.1}
+# The save as a probability of his margin (docs/realism.md): P(save) =
+# (1 - fumble) * Phi(margin / save_sigma_m). A sigma of 0 is the hard threshold
+# (saved when the margin is positive); the league keeper's sigma and fumble are
+# fitted to where real saves and goals crossed the line.
+SAVE_FIELDS = {
+    "save_sigma_m": (0.0, 2.0),
+    "fumble": (0.0, 0.5),
+}
+SAVE_DEFAULTS = {"save_sigma_m": 0.0, "fumble": 0.0}
+# Where he sets up: how far he shades from the ball-to-centre line to the side the
+# wall leaves open (negative: towards the wall's side). The league keeper's is
+# fitted (docs/realism.md); the freeze frames' median is 0.64 m.
+SETUP_FIELDS = {"shade_m": (-2.0, 2.0)}
+SETUP_DEFAULTS = {"shade_m": DEFAULT_SHADE_M}
 
 
 class KeeperError(ValueError):
@@ -96,6 +111,20 @@ class KeeperProfile:
     reads_curve: float  # 1: reads the true path; 0: steers by the ball's current heading
     gain_per_s: float = TRACKING_DEFAULTS["gain_per_s"]  # steering gain towards the read point
     lag_s: float = TRACKING_DEFAULTS["lag_s"]  # visuomotor delay of what he steers by
+    save_sigma_m: float = SAVE_DEFAULTS["save_sigma_m"]  # how soft the edge of his reach is
+    fumble: float = SAVE_DEFAULTS["fumble"]  # share of balls well inside his reach he lets in
+    shade_m: float = SETUP_DEFAULTS["shade_m"]  # to the open side of the ball-to-centre line
+
+    def save_probability(self, margin_m: np.ndarray | float) -> np.ndarray:
+        """P(save) of a ball that would score, from his signed margin (positive:
+        inside his reach): (1 - fumble) Phi(margin / save_sigma_m); the hard
+        threshold when save_sigma_m is 0. The one home of the save rule."""
+        m = np.asarray(margin_m, dtype=np.float64)
+        if self.save_sigma_m <= 0.0:
+            p = (m > 0.0).astype(np.float64)
+        else:
+            p = ndtr(m / self.save_sigma_m)
+        return (1.0 - self.fumble) * p
 
     def dive_m(self, tau_s: np.ndarray | float) -> np.ndarray:
         """s(tau): how far the centre of mass can have travelled tau after onset."""
@@ -110,7 +139,8 @@ class KeeperProfile:
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"name": self.name, "description": self.description}
-        out.update({k: getattr(self, k) for k in (*PROFILE_FIELDS, *TRACKING_FIELDS)})
+        out.update({k: getattr(self, k) for k in (*PROFILE_FIELDS, *TRACKING_FIELDS,
+                                                  *SAVE_FIELDS, *SETUP_FIELDS)})
         return out
 
 
@@ -166,7 +196,8 @@ def profile_from_dict(data: Any, fallback_name: str = "keeper",
     if not isinstance(data, dict):
         raise KeeperError(f"a keeper profile{' ' + where if where else ''} must be a JSON object")
     prefix = f"{where}." if where else ""
-    _unknown(data, ("name", "description", *PROFILE_FIELDS, *TRACKING_FIELDS), prefix)
+    _unknown(data, ("name", "description", *PROFILE_FIELDS, *TRACKING_FIELDS, *SAVE_FIELDS,
+                    *SETUP_FIELDS), prefix)
     values = {}
     for key, (lo, hi) in PROFILE_FIELDS.items():
         if key not in data:
@@ -174,6 +205,10 @@ def profile_from_dict(data: Any, fallback_name: str = "keeper",
         values[key] = _number(data[key], prefix + key, lo, hi)
     for key, (lo, hi) in TRACKING_FIELDS.items():
         values[key] = _number(data.get(key, TRACKING_DEFAULTS[key]), prefix + key, lo, hi)
+    for key, (lo, hi) in SAVE_FIELDS.items():
+        values[key] = _number(data.get(key, SAVE_DEFAULTS[key]), prefix + key, lo, hi)
+    for key, (lo, hi) in SETUP_FIELDS.items():
+        values[key] = _number(data.get(key, SETUP_DEFAULTS[key]), prefix + key, lo, hi)
     name = data.get("name", fallback_name)
     if not isinstance(name, str) or not name:
         raise KeeperError(f"field '{prefix}name' must be a non-empty string")
@@ -286,13 +321,13 @@ def open_side(scenario) -> float:
 
 def start_y(scenario, keeper: Keeper) -> float:
     """His sideways start: as set, or the usual set-up: on the line from the ball to
-    the goal's centre, shaded DEFAULT_SHADE_M to the side the wall leaves open."""
+    the goal's centre, shaded his profile's shade_m to the side the wall leaves open."""
     half_w = scenario.goal_width_m / 2
     if keeper.offset_m is not None:
         return float(np.clip(keeper.offset_m, -half_w, half_w))
     bx, by, _ = scenario.ball_position_m
     y = by * keeper.depth_m / bx  # on the ball-to-centre line at his depth
-    y += DEFAULT_SHADE_M * open_side(scenario)
+    y += keeper.profile.shade_m * open_side(scenario)
     return float(np.clip(y, -half_w + 0.5, half_w - 0.5))
 
 
@@ -335,10 +370,12 @@ class Judgement:
     """The keeper against a batch of flights."""
 
     saved: np.ndarray  # (n,) bool: would have scored, and he got a hand to it
-    margin_m: np.ndarray  # (n,) signed distance inside his reach (positive: saved)
+    margin_m: np.ndarray  # (n,) signed distance inside his reach (positive: inside)
     read_yz_m: np.ndarray  # (n, 2) where he read each ball would cross his plane
     time_s: np.ndarray  # (n,) when he was judged against each ball
     path: np.ndarray | None = None  # one flight: (m, 3) t, c_y, c_z of his centre of mass
+    # (n,) P(save) of each row (0 where the ball would not have scored).
+    p_save: np.ndarray | None = None
 
 
 def keeper_vector(st: Setup, scenario) -> np.ndarray:
@@ -378,10 +415,13 @@ def paths(genes: np.ndarray, ends_m: np.ndarray, times_s: np.ndarray,
 
 def judge(st: Setup, scenario, genes: np.ndarray, scoring: np.ndarray, ends_m: np.ndarray,
           times_s: np.ndarray, velocities_mps: np.ndarray,
-          bounce: dict | None = None) -> Judgement:
+          bounce: dict | None = None, draws: np.ndarray | float = 0.5) -> Judgement:
     """Whether the keeper, tracking each ball (physics/core/tracking.py), stops the
     flights that reached the goal line at ends_m (at times_s, with
-    velocities_mps); only rows with `scoring` can be saved."""
+    velocities_mps); only rows with `scoring` can be saved. Each row's P(save)
+    is his profile's `save_probability` of its margin; a row is `saved` where
+    that exceeds its draw (uniforms in [0, 1), or 0.5: saved when he more
+    likely than not gets to it)."""
     rows = paths(genes, ends_m, times_s, velocities_mps, bounce)
     results = np.empty((len(rows), 4))
     # In parallel, from the thread that flies the batch (the worker or a command):
@@ -389,14 +429,17 @@ def judge(st: Setup, scenario, genes: np.ndarray, scoring: np.ndarray, ends_m: n
     T.track_many(keeper_vector(st, scenario)[None, :], np.zeros(len(rows), dtype=np.int64),
                  rows, results)
     margin = results[:, 0]
-    return Judgement(saved=np.asarray(scoring) & (margin > 0.0), margin_m=margin,
-                     read_yz_m=results[:, 1:3].copy(), time_s=results[:, 3].copy())
+    p_save = np.where(np.asarray(scoring), st.profile.save_probability(margin), 0.0)
+    return Judgement(saved=p_save > draws, margin_m=margin,
+                     read_yz_m=results[:, 1:3].copy(), time_s=results[:, 3].copy(),
+                     p_save=p_save)
 
 
-def judge_batch(st: Setup, scenario, genes: np.ndarray, batch, goal_code: int) -> Judgement:
+def judge_batch(st: Setup, scenario, genes: np.ndarray, batch, goal_code: int,
+                draws: np.ndarray | float = 0.5) -> Judgement:
     """`judge` on a physics.flight.BatchResult (its bounce, if it has one)."""
     return judge(st, scenario, genes, batch.outcomes == goal_code, batch.ends_m, batch.times_s,
-                 batch.end_velocities_mps, getattr(batch, "bounce", None))
+                 batch.end_velocities_mps, getattr(batch, "bounce", None), draws)
 
 
 # --------------------------------------------------------------------------- the pose
@@ -444,7 +487,8 @@ def judge_flight(scenario, flight) -> tuple[Setup, Judgement] | None:
     path = np.empty((int(flight.t_s / T.DT_S) + 4, 3))
     n = T.track_lane(keeper_vector(st, scenario), rows[0], result, path)
     scoring = flight.outcome in ("goal", "saved")
-    j = Judgement(saved=np.array([scoring and result[0] > 0.0]), margin_m=result[0:1].copy(),
+    p_save = float(st.profile.save_probability(result[0])) if scoring else 0.0
+    j = Judgement(saved=np.array([p_save > 0.5]), margin_m=result[0:1].copy(),
                   read_yz_m=result[None, 1:3].copy(), time_s=result[3:4].copy(),
-                  path=path[:n].copy())
+                  path=path[:n].copy(), p_save=np.array([p_save]))
     return st, j

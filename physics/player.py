@@ -40,9 +40,20 @@ class Scatter:
     azimuth_deg: float = 0.0
     spin_rpm: float = 0.0
     tilt_deg: float = 0.0
+    # A spread of the spin in proportion to the spin itself (0.2: 20 % of the
+    # spin struck), on top of spin_rpm: a player who means 600 rpm varies by
+    # more rpm than one who means 100 (docs/realism.md fits it).
+    spin_fraction: float = 0.0
 
     def as_tuple(self) -> tuple[float, float, float, float, float]:
+        """The five absolute spreads (spin_fraction is applied by the Monte Carlo,
+        physics.chance.perturbed_terms)."""
         return tuple(getattr(self, t) for t in TERMS)
+
+    def scaled(self, factor: float) -> Scatter:
+        """Every spread times factor."""
+        return Scatter(*[factor * v for v in self.as_tuple()],
+                       spin_fraction=factor * self.spin_fraction)
 
 
 @dataclass(frozen=True)
@@ -93,7 +104,8 @@ class PlayerProfile:
 MAX_SPEED_MPS = 60.0
 MAX_SPIN_RPM = 3000.0
 SCATTER_MAX = {"speed_mps": 60.0, "launch_deg": 180.0, "azimuth_deg": 180.0,
-               "spin_rpm": 3000.0, "tilt_deg": 180.0}
+               "spin_rpm": 3000.0, "tilt_deg": 180.0, "spin_fraction": 1.0}
+SCATTER_KEYS = (*TERMS, "spin_fraction")
 KEYS = ("name", "description", "limits", "scatter", "choice_spread", "fit")
 MAX_CHOICE_SPREAD = 1e6  # beyond: any candidate alike
 LIMIT_KEYS = ("min_speed_mps", "max_speed_mps", "spin_rpm")
@@ -110,7 +122,7 @@ def from_dict(data: Any, fallback_name: str = "player") -> PlayerProfile:
     limits = schema.obj(data["limits"], "limits", PlayerError)
     scatter = schema.obj(data["scatter"], "scatter", PlayerError)
     schema.check_keys(limits, LIMIT_KEYS, "limits", PlayerError)
-    schema.check_keys(scatter, TERMS, "scatter", PlayerError)
+    schema.check_keys(scatter, SCATTER_KEYS, "scatter", PlayerError)
     if "max_speed_mps" not in limits:
         raise PlayerError("missing field 'limits.max_speed_mps'")
     spin = limits.get("spin_rpm")
@@ -130,7 +142,7 @@ def from_dict(data: Any, fallback_name: str = "player") -> PlayerProfile:
         spin_rpm=tuple(schema.number(v, f"limits.spin_rpm[{i}]", PlayerError, 0.0,
                                      MAX_SPIN_RPM, "rpm") for i, v in enumerate(spin)),
         scatter=Scatter(**{t: schema.number(scatter.get(t, 0.0), f"scatter.{t}", PlayerError,
-                                            0.0, SCATTER_MAX[t]) for t in TERMS}),
+                                            0.0, SCATTER_MAX[t]) for t in SCATTER_KEYS}),
         choice_spread=_spread(data.get("choice_spread")),
         fit=schema.obj(data["fit"], "fit", PlayerError) if data.get("fit") is not None else None,
     )
@@ -150,7 +162,7 @@ def _spread(value: Any) -> float | None:
 
 def validate(p: PlayerProfile) -> None:
     """Raise PlayerError naming the first field that makes the profile unusable."""
-    for term in TERMS:
+    for term in SCATTER_KEYS:
         value = getattr(p.scatter, term)
         if not 0 <= value <= SCATTER_MAX[term]:  # also refuses NaN
             raise PlayerError(f"field 'scatter.{term}' must lie in [0, {SCATTER_MAX[term]:g}], "

@@ -22,7 +22,7 @@ def test_simulate_json_matches_the_api():
     out = run("simulate", "--scenario", "paper", "--kick", TABLE1, "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    assert data["outcome"] in {"goal", "wall", "ground", "net", "timeout"}
+    assert data["outcome"] in {"goal", "wall", "over", "wide", "short", "net", "timeout", "saved"}
     flight = simulate(load("paper"), Kick.from_genes([float(x) for x in TABLE1.split(",")]))
     assert data["outcome"] == flight.outcome
     assert data["cost"] == flight.cost

@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parent.parent
 LOCAL = os.environ.get("FREEKICK_FUZZ_EXAMPLES")
 FUZZ_EXAMPLES = int(LOCAL) if LOCAL else 300
 SECONDS_PER_EXAMPLE = 5.0  # "never a run over a few seconds"
-OUTCOMES = {"goal", "wall", "ground", "net", "timeout", "saved"}
+OUTCOMES = {"goal", "wall", "ground", "over", "wide", "short", "net", "timeout", "saved"}
 
 # Hypothesis keeps failing examples' patches under .hypothesis/: in a temporary
 # folder instead, so even a failing run leaves the checkout clean.

@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from physics import keeper as K
+from physics.player import Scatter
 from physics.realism import data as D
 from physics.realism import fit as F
 from physics.realism import freeze, league
@@ -122,55 +123,110 @@ def test_the_grid_weights_are_a_partition_and_the_model_is_left_right_symmetric(
 
 @pytest.fixture(scope="module")
 def small_grid():
-    body = K.load_profile("elite")
+    body = K.load_profile("league")
     wall = P.LeagueWall(9.4, 0.35, 6, 4, 3, spacing_m=0.8, outside_post_m=0.8)
-    return P.build_grid(load("default"), wall, K.Keeper(body, depth_m=0.8),
+    return P.build_grid(load("four-man"), wall, K.Keeper(body, depth_m=0.8),
                         distances_m=(20.0, 28.0), across_m=(0.0, 10.0)), body
 
 
-def test_the_fit_recovers_the_scatter_and_keeper_it_was_given(small_grid):
-    # Shots drawn from the model at known terms: maximum likelihood finds them again.
+def shares(grid, flown, body, weights=None):
+    """(5,) outcome shares over every spot and candidate."""
+    fine = P.fine_probs(flown, P.margins(grid, flown, body), body, weights)
+    return P.fold(fine).mean(axis=(0, 1))
+
+
+def test_reweighted_copies_agree_with_copies_flown_under_the_narrower_scatter(small_grid):
+    # Importance sampling is only worth its speed if it gives what flying gives.
     grid, body = small_grid
-    axes = F.Axes(scale=(0.8, 1.5, 2.7), wall_reach_m=(0.0, 0.4), reaction_s=(0.15, 0.45),
-                  gain_per_s=(4.0,), lag_s=(0.1,), max_dive_m=(2.75,),
-                  choice_spread=(0.02, np.inf))
-    table = F.build_table(grid, body, axes, 150)
-    mixed = table.mixed()
-    truth = (1, 1, 0, 0, 0, 0, 0)  # scale 1.5, reach 0.4, reaction 0.15, spread 0.02
-    rng = np.random.default_rng(1)
-    n = 1500
-    spot = rng.integers(0, grid.n_spots, n)
-    d = np.array([grid.scenarios[i].ball_position_m[0] for i in spot])
-    a = np.array([grid.scenarios[i].ball_position_m[1] for i in spot])
-    p = mixed[truth][spot]
-    outcome = np.array([rng.choice(5, p=row / row.sum()) for row in p])
-    shots = D.Shots(tuple(str(i) for i in range(n)), ("x",) * n, a, d, outcome, ("",) * n)
-    w, idx = P.interpolation(grid, d, a)
-    result = F.fit(mixed, axes, w, idx, shots)
-    assert result.best["scale"] == 1.5
-    assert result.best["wall_reach_m"] == 0.4
-    assert result.best["reaction_s"] == 0.15
-    lo, hi, _ = result.intervals["scale"]
-    assert lo <= 1.5 <= hi
+    target = P.PROPOSAL.scaled(0.6)
+    wide = P.fly_grid(grid, P.PROPOSAL, 3000, seed=1)
+    w = P.importance_weights(wide, target)
+    flown = P.fly_grid(grid, target, 3000, seed=2)
+    a = P.fine_probs(wide, P.margins(grid, wide, body), body, w)
+    b = P.fine_probs(flown, P.margins(grid, flown, body), body)
+    # Every candidate's five shares within Monte Carlo error (a few points).
+    assert np.max(np.abs(P.fold(a) - P.fold(b))) < 0.06
+    assert np.allclose(w.sum(axis=-1), 1.0) and np.all(w >= 0)
+    with pytest.raises(ValueError, match="positive"):
+        P.importance_weights(wide, Scatter(1.0, 1.0, 1.0, 0.0, 10.0, spin_fraction=0.0))
 
 
 def test_a_wall_that_reaches_higher_blocks_more_and_lets_fewer_over(small_grid):
     # The same kicks, chosen against the standing wall, flown at a wall 0.4 m taller.
     grid, body = small_grid
-    shares = [P.class_probs(grid, P.fly_grid(grid, 1.0, 200, reach_m=r), body).mean(axis=(0, 1))
-              for r in (0.0, 0.4)]
-    assert shares[1][D.BLOCKED] > shares[0][D.BLOCKED] + 0.02
-    assert shares[1][D.GOAL] + shares[1][D.SAVED] < shares[0][D.GOAL] + shares[0][D.SAVED]
+    sc = P.PROPOSAL.scaled(0.5)
+    low, high = (shares(grid, P.fly_grid(grid, sc, 300, reach_m=r), body) for r in (0.0, 0.4))
+    assert high[D.BLOCKED] > low[D.BLOCKED] + 0.02
+    assert high[D.GOAL] + high[D.SAVED] < low[D.GOAL] + low[D.SAVED]
 
 
 def test_a_wider_scatter_scores_less_and_misses_more(small_grid):
     grid, body = small_grid
-    shares = [P.class_probs(grid, P.fly_grid(grid, s, 200), body).mean(axis=(0, 1))
-              for s in (0.8, 2.7)]
-    assert shares[1][D.GOAL] < shares[0][D.GOAL]
-    assert shares[1][D.OFF_TARGET] > shares[0][D.OFF_TARGET]
-    for sh in shares:
+    tight, loose = (shares(grid, P.fly_grid(grid, P.PROPOSAL.scaled(f), 300), body)
+                    for f in (0.3, 1.0))
+    assert loose[D.GOAL] < tight[D.GOAL]
+    assert loose[D.OFF_TARGET] > tight[D.OFF_TARGET]
+    for sh in (tight, loose):
         assert sh.sum() == pytest.approx(1.0)
+
+
+def test_a_softer_keeper_saves_less_at_the_edge_of_his_reach_and_never_more_than_1_minus_fumble():
+    import dataclasses
+
+    body = K.load_profile("league")
+    hard = dataclasses.replace(body, save_sigma_m=0.0, fumble=0.0)
+    soft = dataclasses.replace(body, save_sigma_m=0.5, fumble=0.05)
+    m = np.linspace(-2.0, 2.0, 41)
+    assert np.array_equal(hard.save_probability(m), (m > 0).astype(float))
+    p = soft.save_probability(m)
+    assert np.all(np.diff(p) >= 0) and p.max() <= 0.95 + 1e-12
+    assert soft.save_probability(0.0) == pytest.approx(0.475)
+    # A ball 0.5 m outside his reach is still saved sometimes; one 0.5 m inside not always.
+    assert 0.1 < soft.save_probability(-0.5) < 0.2 < 0.75 < soft.save_probability(0.5) < 0.85
+
+
+def test_a_real_shots_end_point_names_its_side_of_the_goal():
+    # From 10 m to the right the wall covers the right post (+y): a goal at y = +2.8
+    # is on the wall's side; from the middle the sides fold; over is over the bar.
+    shots = D.Shots(("a", "b", "c", "d", "e"), ("x",) * 5,
+                    np.array([10.0, 10.0, 0.5, 10.0, -10.0]), np.full(5, 22.0),
+                    np.array([D.GOAL, D.SAVED, D.GOAL, D.OFF_TARGET, D.OFF_TARGET]),
+                    ("",) * 5, np.array([2.8, 0.3, -2.8, 1.0, -5.0]),
+                    np.array([1.5, 1.0, 2.0, 3.5, 1.0]))
+    m = P.shot_mask(shots)
+    names = [tuple(P.FINE[i] for i in np.flatnonzero(row)) for row in m]
+    assert names == [("goal_wall_post_high",), ("saved_middle",),
+                     ("goal_wall_post_high", "goal_keeper_post_high"), ("over",), ("wide_wall",)]
+    five = P.shot_mask(shots, fine=False)
+    assert np.array_equal(np.argmax(P.fold(five), axis=1), shots.outcome)
+
+
+def test_the_fit_recovers_the_scatter_and_keeper_it_was_given(small_grid):
+    # Shots drawn from the model at known terms: maximum likelihood finds them again.
+    grid, body = small_grid
+    kg = F.KeeperGrid(reaction_s=(0.2, 0.4), gain_per_s=(4.0,), wall_reach_m=(0.0,),
+                      shade_m=(0.75,))
+    model = F.Model.fly(grid, body, 300, seed=3, keeper_grid=kg)
+    truth = F.Terms(speed_mps=2.0, launch_deg=2.4, azimuth_deg=3.0, spin_fraction=0.3,
+                    save_sigma_m=0.4, fumble=0.05)
+    point = model.points[1]  # reaction 0.4
+    choice = P.even_choice()
+    spot = P.mix(model.spot_fine(truth, point), choice, model.zones)
+    rng = np.random.default_rng(1)
+    n = 4000
+    at = rng.integers(0, grid.n_spots, n)
+    d = np.array([grid.scenarios[i].ball_position_m[0] for i in at])
+    a = np.array([grid.scenarios[i].ball_position_m[1] for i in at])
+    fine = np.array([rng.choice(P.N_FINE, p=spot[i] / spot[i].sum()) for i in at])
+    outcome = P.FINE_TO_CLASS[fine]
+    shots = D.Shots(tuple(str(i) for i in range(n)), ("x",) * n, a, d, outcome, ("",) * n)
+    w, idx = P.interpolation(grid, d, a)
+    data = F.Data(shots, w, idx, np.eye(P.N_FINE)[fine], P.shot_mask(shots, fine=False))
+    result = F.fit(model, data, max_evaluations=250)
+    assert result.point == point
+    assert result.terms.launch_deg == pytest.approx(2.4, rel=0.25)
+    assert result.terms.save_sigma_m == pytest.approx(0.4, rel=0.5)
+    assert result.log_likelihood >= F.log_likelihood(model, data, truth, point)[0] - 1.0
 
 
 # --------------------------------------------------------------------------- the league
@@ -185,6 +241,44 @@ def test_the_league_fit_is_whole_and_a_league_taker_scores_less_from_further():
     # The fitted keeper moves within the onsets measured for real keepers (docs/realism.md).
     keeper = league.league_keeper(fit).profile
     assert 0.1 <= keeper.reaction_s <= 0.5
+    choice = league.choice(fit)
+    assert choice.shape == (len(P.ZONES), len(P.KICK_TYPES))
+    assert np.allclose(choice.sum(axis=1), 1.0)
+
+
+def test_the_shipped_league_keeper_is_the_fitted_one():
+    # The fit's record rebuilds the keeper that ships: every fitted term, on the
+    # league body (it reads none of the curve, as the fit assumed).
+    fit = league.load_fit()
+    shipped = K.load_profile("league")
+    rec = fit["fit"]
+    for key, value in rec["keeper"].items():
+        assert getattr(shipped, key) == pytest.approx(value), key
+    assert shipped.save_sigma_m == pytest.approx(rec["terms"]["save_sigma_m"], abs=1e-4)
+    assert shipped.fumble == pytest.approx(rec["terms"]["fumble"], abs=1e-4)
+    assert shipped.reads_curve == 0.0
+    # And the shipped league taker is the fitted scatter.
+    from physics.player import load_player
+
+    taker = load_player("league").scatter
+    for key in ("speed_mps", "launch_deg", "azimuth_deg", "spin_fraction"):
+        assert getattr(taker, key) == pytest.approx(rec["terms"][key], abs=2e-3), key
+
+
+def test_a_miss_is_named_over_wide_or_short_and_ends_at_the_line():
+    from physics.flight import simulate
+    from physics.kick import Kick
+
+    s = load("four-man").replace(wall=None, keeper=None)
+    over = simulate(s, Kick.from_genes([30, -0.95, 0, 0.31, 0, 0, 1, 0]))
+    assert over.outcome == "over" and over.end_m[0] == pytest.approx(0.0, abs=1e-6)
+    assert over.end_m[2] > s.goal_height_m
+    wide = simulate(s, Kick.from_genes([30, -0.95, 0.3, 0.1, 0, 0, 1, 0]))
+    assert wide.outcome == "wide" and abs(wide.end_m[1]) > s.goal_width_m / 2
+    assert wide.end_m[0] == pytest.approx(0.0, abs=1e-6) and wide.carry_m is not None
+    assert wide.carry_m < wide.total_m
+    short = simulate(s, Kick.from_genes([6, -0.99, 0, 0.05, 0, 0, 1, 0]))
+    assert short.outcome == "short" and short.end_m[0] > 0.5
 
 
 def shots_file(tmp_path, rows, name="shots.csv"):

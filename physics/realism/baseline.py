@@ -48,3 +48,42 @@ def log_loss(p_goal: np.ndarray, shots: Shots) -> float:
     y = (shots.outcome == GOAL).astype(np.float64)
     p = np.clip(p_goal, 1e-9, 1 - 1e-9)
     return float(-np.mean(y * np.log(p) + (1 - y) * np.log(1 - p)))
+
+
+def fit_multinomial(shots: Shots, iterations: int = 100) -> np.ndarray:
+    """The five-outcome location-only model: a multinomial logistic of the outcome
+    (CLASSES order, goal the reference) on the same features, fitted by Newton's
+    method with the same small ridge. Coefficients (4, 3)."""
+    x = features(shots)
+    k = int(shots.outcome.max(initial=0)) + 1
+    k = max(k, 5)
+    y = np.eye(k)[shots.outcome]
+    d = x.shape[1]
+    beta = np.zeros((k - 1, d))
+    for _ in range(iterations):
+        p = multinomial_probs(beta, x)
+        grad = ((y - p)[:, 1:].T @ x) - RIDGE * beta  # (k-1, d)
+        # The full Hessian over the (k-1) d coefficients.
+        h = np.zeros(((k - 1) * d, (k - 1) * d))
+        for a in range(k - 1):
+            for b in range(k - 1):
+                wab = p[:, a + 1] * ((a == b) - p[:, b + 1])
+                h[a * d:(a + 1) * d, b * d:(b + 1) * d] = (x * wab[:, None]).T @ x
+        h += RIDGE * np.eye(len(h))
+        step = np.linalg.solve(h, grad.ravel()).reshape(beta.shape)
+        beta += step
+        if np.max(np.abs(step)) < 1e-10:
+            break
+    return beta
+
+
+def multinomial_probs(beta: np.ndarray, x: np.ndarray) -> np.ndarray:
+    eta = np.concatenate([np.zeros((len(x), 1)), x @ beta.T], axis=1)
+    eta -= eta.max(axis=1, keepdims=True)
+    e = np.exp(eta)
+    return e / e.sum(axis=1, keepdims=True)
+
+
+def predict_multinomial(beta: np.ndarray, shots: Shots) -> np.ndarray:
+    """(n, 5) the location-only outcome probabilities."""
+    return multinomial_probs(beta, features(shots))

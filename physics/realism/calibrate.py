@@ -1,14 +1,17 @@
-"""One taker's profile from his own history of shots: outcomes only, no launch
-monitor. The league keeper and wall (its reach included) are held; his scatter scale (times
-population.BASE_SCATTER) and his choice spread among the candidate kicks are
-fitted by maximum likelihood on the league's grid (physics/realism/fit.py), with
-profile-likelihood intervals."""
+"""One taker's profile from his own history of shots: outcomes and end points,
+no launch monitor. The league keeper, wall and intentions are held; his scatter
+is fitted as one factor on the league taker's (physics/realism/league.py), by
+maximum likelihood over a fine grid of factors: the grid is flown once under a
+wide proposal and every factor is an importance reweighting of the same copies
+(physics/realism/population.py), so the profile likelihood is smooth and its
+95 % interval is read where it falls 1.92 below the top."""
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from physics.player import PlayerProfile, load_player
 from physics.realism import fit as F
@@ -17,57 +20,87 @@ from physics.realism import population as P
 from physics.realism.data import CLASSES, GOAL, Shots
 
 MIN_SHOTS = 10
-SCALES = (0.5, 0.65, 0.8, 1.0, 1.25, 1.5, 1.8, 2.2, 2.7, 3.3)
+FACTORS = tuple(float(v) for v in np.round(np.arange(0.5, 1.801, 0.05), 3))
+# The proposal: the league taker's scatter this much wider, wider than any factor.
+PROPOSAL_FACTOR = 2.0
 
 
 @dataclass(frozen=True)
 class Calibration:
     profile: PlayerProfile
-    fit: F.Fit
-    league_scale: float
+    factor: float  # his scatter / the league taker's
+    interval: tuple[float, float]
+    profile_ll: tuple[float, ...]  # over FACTORS
+    log_likelihood: float
     shots: int
     goals: int
 
     def summary(self) -> dict:
-        ci = self.fit.intervals.get("scale", (math.nan, math.nan, ""))
-        spread = self.fit.best["choice_spread"]
-        ratio = self.fit.best["scale"] / self.league_scale
-        words = (f"{1 / ratio:.1f} times as accurate as the league taker" if ratio < 1
-                 else f"{ratio:.1f} times the league taker's spread")
+        lo, hi = self.interval
+        words = (f"{1 / self.factor:.1f} times as accurate as the league taker"
+                 if self.factor < 1 else f"{self.factor:.1f} times the league taker's spread")
+        edge = "; ".join(n for n, hit in (("lower end at the grid's edge", lo <= FACTORS[0]),
+                                          ("upper end at the grid's edge", hi >= FACTORS[-1]))
+                         if hit)
         return {"name": self.profile.name, "shots": self.shots, "goals": self.goals,
-                "scale": self.fit.best["scale"], "scale_ci95": [ci[0], ci[1]],
-                "scale_ci95_note": ci[2], "league_scale": self.league_scale,
-                "vs_league": words,
-                "choice_spread": spread if math.isfinite(spread) else "inf",
-                "log_likelihood": self.fit.log_likelihood}
+                "scale": self.factor, "scale_ci95": [lo, hi], "scale_ci95_note": edge,
+                "league_scale": 1.0, "vs_league": words, "choice_spread": "league's",
+                "log_likelihood": self.log_likelihood}
 
 
-def calibrate(shots: Shots, name: str, n: int = 200, seed: int = 0,
+def _interval(values: tuple[float, ...], profile: np.ndarray) -> tuple[float, float]:
+    top = float(profile.max())
+    cut = top - F.HALF_CHI2_1DOF_95
+    inside = np.flatnonzero(profile >= cut)
+    lo_i, hi_i = int(inside.min()), int(inside.max())
+
+    def cross(i: int, j: int) -> float:
+        a, b = profile[i], profile[j]
+        f = (cut - a) / (b - a) if b != a else 0.5
+        return values[i] + f * (values[j] - values[i])
+
+    lo = values[0] if lo_i == 0 else cross(lo_i - 1, lo_i)
+    hi = values[-1] if hi_i == len(values) - 1 else cross(hi_i + 1, hi_i)
+    return float(lo), float(hi)
+
+
+def calibrate(shots: Shots, name: str, n: int = 1000, seed: int = 0,
               progress=None) -> Calibration:
     fit_json = league.load_fit()
     g = league.grid(fit_json)
     keeper = league.league_keeper(fit_json).profile
-    axes = F.Axes(scale=SCALES, wall_reach_m=(g.reach_m,), reaction_s=(keeper.reaction_s,),
-                  gain_per_s=(keeper.gain_per_s,), lag_s=(keeper.lag_s,),
-                  max_dive_m=(keeper.max_dive_m,))
-    table = F.build_table(g, keeper, axes, n, seed, progress=progress, keeper_axes=False)
+    base = league.scaled(1.0, fit_json)
+    flown = P.fly_grid(g, base.scaled(PROPOSAL_FACTOR), n, seed)
+    margins = P.margins(g, flown, keeper)
+    zones = P.spot_zones(g)
+    pi = league.choice(fit_json)
     w, idx = P.interpolation(g, shots.distance_m, shots.lateral_m)
-    result = F.fit(table.mixed(), axes, w, idx, shots)
-    base = load_player(league.LEAGUE)
-    scale = result.best["scale"]
-    league_scale = float(fit_json["fit"]["best"]["scale"])
-    spread = result.best["choice_spread"]
+    mask = P.shot_mask(shots)
+    profile_ll = []
+    for i, factor in enumerate(FACTORS):
+        weights = P.importance_weights(flown, base.scaled(factor))
+        spot = P.mix(P.fine_probs(flown, margins, keeper, weights), pi, zones)
+        p = P.shot_probs(spot, w, idx)
+        profile_ll.append(float(np.sum(P.masked_log_likelihood(p, mask))))
+        if progress is not None:
+            progress(i + 1, len(FACTORS))
+    prof = np.array(profile_ll)
+    best = int(np.argmax(prof))
+    factor = FACTORS[best]
+    lo, hi = _interval(FACTORS, prof)
     goals = int((shots.outcome == GOAL).sum())
     counts = {c: int((shots.outcome == i).sum()) for i, c in enumerate(CLASSES)}
-    ci = result.intervals.get("scale", (math.nan, math.nan, ""))
+    league_taker = load_player(league.LEAGUE)
     profile = dataclasses.replace(
-        base, name=name,
+        league_taker, name=name,
         description=(f"Fitted by freekick calibrate on {len(shots)} of his free kicks "
-                     f"({goals} goals) against the league keeper and wall: scatter "
-                     f"{scale:.2f} x the base spread (95 % {ci[0]:.2f}-{ci[1]:.2f}), the "
-                     f"league taker's being {league_scale:.2f}. Limits are the league's."),
-        scatter=league.scaled(scale), choice_spread=spread,
-        fit={"shots": len(shots), "outcomes": counts, "scale": scale,
-             "scale_ci95": [ci[0], ci[1]], "league_scale": league_scale,
-             "log_likelihood": result.log_likelihood})
-    return Calibration(profile, result, league_scale, len(shots), goals)
+                     f"({goals} goals) and where they ended, against the league keeper and "
+                     f"wall: scatter {factor:.2f} times the league taker's (95 % {lo:.2f}-"
+                     f"{hi:.2f}). Limits and intentions are the league's."),
+        scatter=base.scaled(factor), choice_spread=None,
+        fit={"shots": len(shots), "outcomes": counts, "scale": factor,
+             "scale_ci95": [lo, hi], "league_scale": 1.0,
+             "log_likelihood": float(prof[best])})
+    return Calibration(profile, factor, (lo, hi), tuple(profile_ll), float(prof[best]),
+                       len(shots), goals)
+

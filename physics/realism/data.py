@@ -30,6 +30,7 @@ STATSBOMB = {
 }
 MAX_DISTANCE_M = 60.0  # a direct free kick from beyond is not a shot on goal
 MAX_LATERAL_M = PITCH_HALF_WIDTH_M
+MAX_END_Z_M = 60.0  # a shot's end height: far over the bar is still a number
 MAX_ROWS = 100_000
 MAX_BYTES = 20_000_000
 REQUIRED = ("id", "lateral_m", "distance_m")
@@ -49,6 +50,18 @@ class Shots:
     distance_m: np.ndarray
     outcome: np.ndarray
     taker: tuple[str, ...]
+    # Where each shot ended (across the goal, same frame as lateral_m, and height),
+    # NaN where the file does not say (end_z_m is empty for blocked shots).
+    end_y_m: np.ndarray | None = None
+    end_z_m: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        # Built whole: a file without end points has NaN ends, never None.
+        nan = np.full(len(self.ids), np.nan)
+        if self.end_y_m is None:
+            object.__setattr__(self, "end_y_m", nan)
+        if self.end_z_m is None:
+            object.__setattr__(self, "end_z_m", nan.copy())
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -57,7 +70,7 @@ class Shots:
         idx = np.flatnonzero(mask)
         return Shots(tuple(self.ids[i] for i in idx), tuple(self.season[i] for i in idx),
                      self.lateral_m[idx], self.distance_m[idx], self.outcome[idx],
-                     tuple(self.taker[i] for i in idx))
+                     tuple(self.taker[i] for i in idx), self.end_y_m[idx], self.end_z_m[idx])
 
     @property
     def angle_deg(self) -> np.ndarray:
@@ -106,6 +119,7 @@ def _parse_rows(text: str, need_outcome: bool, source: str) -> tuple[Shots, list
                          f"(needs {', '.join(need)})")
     reader.fieldnames = header
     ids, seasons, lat, dist, out, takers, skipped = [], [], [], [], [], [], []
+    ends_y, ends_z = [], []
     seen: set[str] = set()
     for n, row in enumerate(reader, start=2):
         if len(ids) + len(skipped) >= MAX_ROWS:
@@ -131,6 +145,12 @@ def _parse_rows(text: str, need_outcome: bool, source: str) -> tuple[Shots, list
                                      "Saved to Post, Saved Off Target, Blocked, Off T, Post")
             elif need_outcome:
                 raise ValueError("outcome is empty")
+            # Where it ended: optional, and empty for a blocked shot's height.
+            end = []
+            for col, lo, hi in (("end_y_m", -MAX_LATERAL_M, MAX_LATERAL_M),
+                                ("end_z_m", 0.0, MAX_END_Z_M)):
+                raw_end = (row.get(col) or "").strip()
+                end.append(_number(raw_end, col, lo, hi) if raw_end else math.nan)
         except ValueError as e:
             skipped.append(f"line {n}: {e}; skipped")
             continue
@@ -141,9 +161,12 @@ def _parse_rows(text: str, need_outcome: bool, source: str) -> tuple[Shots, list
         dist.append(x)
         out.append(code)
         takers.append((row.get("player") or "").strip())
+        ends_y.append(end[0])
+        ends_z.append(end[1])
     shots = Shots(tuple(ids), tuple(seasons), np.array(lat, dtype=np.float64),
                   np.array(dist, dtype=np.float64), np.array(out, dtype=np.int64),
-                  tuple(takers))
+                  tuple(takers), np.array(ends_y, dtype=np.float64),
+                  np.array(ends_z, dtype=np.float64))
     return shots, skipped
 
 

@@ -2,8 +2,9 @@
 (assets/realism/league_fit.json, written by benchmarks/realism.py --write).
 
 It holds the fitted terms with their intervals, the league wall and keeper set-up,
-the grid's candidate kicks (so nothing is solved again to use it), and the
-league taker's outcome shares at every grid spot. From them:
+the grid's candidate kicks (so nothing is solved again to use it), the league
+takers' intentions in each zone, and the league taker's outcome shares at every
+grid spot. From them:
 
 - `league_probs(distance, across)`: what a league taker scores from a spot,
   against a league keeper and wall (the card's and the atlas's reference);
@@ -62,12 +63,25 @@ def league_wall(fit: dict | None = None) -> P.LeagueWall:
 
 
 def league_keeper(fit: dict | None = None) -> Keeper:
+    """The shipped league keeper (assets/keepers/league.json, written by the same
+    run as the fit: tests/test_realism.py checks the two agree) at the league's depth."""
     f = fit or load_fit()
     return Keeper(load_profile(LEAGUE), depth_m=f["keeper_depth_m"])
 
 
 def base_scenario() -> Scenario:
-    return load("default")
+    """The scenario the grid's spots are moved from (its ball, air and model)."""
+    return load("four-man")
+
+
+def choice(fit: dict | None = None) -> np.ndarray:
+    """(zones, kinds): how often league takers try each candidate kick, by zone."""
+    f = fit or load_fit()
+    if f.get("zones") != list(P.ZONES) or f["grid"].get("kinds") != [k.name for k in
+                                                                      P.KICK_TYPES]:
+        raise LeagueError("the league fit's zones or candidate kicks are not this model's "
+                          "(python benchmarks/realism.py --write makes a new one)")
+    return np.asarray(f["choice"], dtype=np.float64)
 
 
 def grid(fit: dict | None = None) -> P.Grid:
@@ -97,25 +111,22 @@ def league_probs(distance_m, lateral_m, fit: dict | None = None) -> np.ndarray:
     return p / p.sum(axis=1, keepdims=True)
 
 
-def spread_of(profile: PlayerProfile | None, fit: dict | None = None) -> float:
-    if profile is not None and profile.choice_spread is not None:
-        return profile.choice_spread
-    return spread_value((fit or load_fit())["fit"]["best"]["choice_spread"])
-
-
 def player_table(profile: PlayerProfile, n: int = PREDICT_COPIES, seed: int = 0,
                  fit: dict | None = None, the_grid: P.Grid | None = None) -> np.ndarray:
     """(spots, 5): this player's outcome shares at every grid spot against the
-    league keeper and wall, his choice among the candidates mixed in."""
+    league keeper and wall, with the league takers' intentions."""
     f = fit or load_fit()
     g = the_grid or grid(f)
-    flown = P.fly_grid(g, 1.0, n, seed, base=profile.scatter)
-    probs = P.class_probs(g, flown, league_keeper(f).profile)
-    return P.mix(probs, spread_of(profile, f))
+    flown = P.fly_grid(g, profile.scatter, n, seed)
+    keeper = league_keeper(f).profile
+    fine = P.fine_probs(flown, P.margins(g, flown, keeper), keeper)
+    return P.fold(P.mix(fine, choice(f), P.spot_zones(g)))
 
 
-def scaled(scale: float) -> Scatter:
-    return Scatter(*[scale * v for v in P.BASE_SCATTER.as_tuple()])
+def scaled(scale: float, fit: dict | None = None) -> Scatter:
+    """The league taker's fitted scatter times scale."""
+    sc = (fit or load_fit())["scatter"]
+    return Scatter(**sc).scaled(scale)
 
 
 def set_piece(base: Scenario, ball_xy: tuple[float, float]) -> Scenario:

@@ -110,7 +110,13 @@ class ForgivingObjective:
         outcomes = batch.outcomes
         if self.keeper is not None:
             judged = keeper.judge_batch(self.keeper, self.scenario, copies, batch, L.GOAL)
-            soft = soft * (1.0 - sigmoid(judged.margin_m / SOFT_WIDTH_M))
+            pr = self.keeper.profile
+            # His save is already a smooth probability of the margin when his
+            # profile has a sigma (the fitted keepers); a hard-edged keeper is
+            # softened as the mouth is.
+            saves = (pr.save_probability(judged.margin_m) if pr.save_sigma_m > 0.0
+                     else (1.0 - pr.fumble) * sigmoid(judged.margin_m / SOFT_WIDTH_M))
+            soft = soft * (1.0 - saves)
             outcomes = np.where(judged.saved, L.SAVED, outcomes)
         soft = soft.reshape(k, m)
         score = soft[:, 1:].mean(axis=1)
