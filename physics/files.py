@@ -3,7 +3,12 @@ path" used by scenarios, players and keepers."""
 
 from __future__ import annotations
 
+import contextlib
 import importlib.resources
+import os
+import select
+import stat
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -56,3 +61,134 @@ def read_named_json(directory: Path, name_or_path: str, kind: str,
     from physics.schema import read_named
 
     return read_named(directory, name_or_path, kind, error, known)
+
+
+# ---------------------------------------------------------------------- outputs and reads
+# What a path is, in a coach's words: an output replaces only a regular file, and a
+# read of anything else is bounded (a device such as /dev/zero never ends).
+_KINDS = ((stat.S_ISCHR, "a device"), (stat.S_ISBLK, "a disk device"),
+          (stat.S_ISFIFO, "a pipe"), (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a folder"))
+PIPE_IDLE_S = 10.0  # a pipe that sends nothing for this long is given up on
+
+
+class FileRefused(ValueError):
+    """A path that cannot be read or written as asked: one line, the path named."""
+
+
+def kind_of(mode: int) -> str | None:
+    """'a device', 'a pipe', 'a socket', 'a folder', or None for a regular file."""
+    return next((words for test, words in _KINDS if test(mode)), None)
+
+
+def output_problem(path: Path) -> str | None:
+    """Why path cannot take an output, or None. An output may be new or replace a
+    regular file; a device, a pipe, a socket or a folder is refused (renaming a file
+    over /dev/null would replace the machine's /dev/null when run as root)."""
+    try:
+        mode = os.stat(path).st_mode  # follows a link: what it points at is what is written
+    except FileNotFoundError:
+        if os.path.islink(path):  # a dangling link: writing would make its target
+            return "is a link to a missing file"
+        folder = path.parent
+        return None if folder.is_dir() else f"cannot be made: no such folder {folder}"
+    except OSError as exc:
+        return f"cannot be looked at ({exc.strerror or exc})"
+    kind = kind_of(mode)
+    return None if kind is None else f"is {kind}, not a regular file; give a file name"
+
+
+def check_output(path: Path) -> Path:
+    """path, or FileRefused naming what it is: checked before any work is done."""
+    problem = output_problem(path)
+    if problem is not None:
+        raise FileRefused(f"{path} {problem}")
+    return path
+
+
+def write_atomic(path: Path, data: str | bytes) -> None:
+    """Write data to path whole or not at all: a new file beside it (made with
+    O_EXCL, so an existing pipe or device of that name is never opened), synced, then
+    renamed over it. The path is checked again just before the rename; a link is
+    written through (the file it points at is replaced, the link kept). OSError for
+    the disk's own failures (full, read-only), FileRefused for a path that is not a
+    regular file."""
+    target = Path(os.path.realpath(path))
+    check_output(target)
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(raw)
+            f.flush()
+            os.fsync(f.fileno())
+        if os.path.exists(target):  # the new file took the old one's permissions' place
+            with contextlib.suppress(OSError):
+                os.chmod(tmp, stat.S_IMODE(os.stat(target).st_mode))
+        else:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600, as a plain open would make
+        check_output(target)  # it may have changed while the data was written
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def read_limited(path: Path, limit: int, what: str = "file") -> bytes:
+    """At most limit bytes of path, or FileRefused: read with a bound, not by the
+    file's size, so /dev/zero, /dev/urandom or a growing file cannot fill the memory
+    (at most limit + 1 bytes are read). A pipe is read the same way, opened without
+    waiting for a writer; one silent for PIPE_IDLE_S is given up on. The errors name
+    the path and what it is."""
+    shown = str(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise FileRefused(f"no such {what}: {shown}") from None
+    except IsADirectoryError:
+        raise FileRefused(f"{shown} is a folder, not a {what}") from None
+    except OSError as exc:
+        raise FileRefused(f"cannot read {shown}: {exc.strerror or exc}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        kind = kind_of(mode)
+        if kind == "a folder":
+            raise FileRefused(f"{shown} is a folder, not a {what}")
+        if kind in ("a socket",):
+            raise FileRefused(f"{shown} is {kind}, not a {what}")
+        pipe = stat.S_ISFIFO(mode) or stat.S_ISCHR(mode)
+        if not pipe:  # a regular file or a disk: plain blocking reads
+            os.set_blocking(fd, True)
+        chunks: list[bytes] = []
+        got = 0
+        while got <= limit:
+            if pipe and not select.select([fd], [], [], PIPE_IDLE_S)[0]:
+                raise FileRefused(f"{shown} sent nothing for {PIPE_IDLE_S:g} s")
+            try:
+                chunk = os.read(fd, min(1 << 20, limit + 1 - got))
+            except BlockingIOError:  # select said ready, another reader was faster
+                continue
+            if not chunk:
+                break
+            chunks.append(chunk)
+            got += len(chunk)
+    except OSError as exc:
+        raise FileRefused(f"cannot read {shown}: {exc.strerror or exc}") from None
+    finally:
+        os.close(fd)
+    if got > limit:
+        where = f" ({kind})" if kind else ""
+        raise FileRefused(f"{shown}{where} holds more than {limit:,} bytes, the limit "
+                          f"for a {what}")
+    return b"".join(chunks)
+
+
+def read_text_limited(path: Path, limit: int, what: str = "file") -> str:
+    """read_limited, decoded as UTF-8 (a byte-order mark dropped)."""
+    raw = read_limited(path, limit, what)
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise FileRefused(f"{path} is not UTF-8 text (byte {exc.start + 1:,})") from None

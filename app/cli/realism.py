@@ -50,11 +50,15 @@ def add_parser(sub) -> None:
 
 
 def _read_shots(path: str, need_outcome: bool):
-    from physics.realism.data import ShotsError, read
+    """The shots of a file, read with a bound (physics/files.py: /dev/zero or a pipe
+    cannot fill the memory) and parsed by the realism reader."""
+    from physics.files import FileRefused, read_text_limited
+    from physics.realism.data import MAX_BYTES, ShotsError, parse
 
     try:
-        shots, skipped = read(path, need_outcome=need_outcome)
-    except ShotsError as e:
+        text = read_text_limited(Path(path), MAX_BYTES, "shots file")
+        shots, skipped = parse(text, need_outcome=need_outcome, source=path)
+    except (FileRefused, ShotsError) as e:
         raise UsageError(str(e)) from None
     for line in skipped:
         print(f"{path}: {line}", file=sys.stderr)
@@ -128,31 +132,41 @@ def run_predict(args: argparse.Namespace) -> int:
     return 0
 
 
+def _output(text: str) -> Path:
+    """--out, checked before the fit: a new file or a regular one to replace, never
+    a folder, a device, a pipe or a socket (physics/files.py)."""
+    from physics.files import FileRefused, check_output
+
+    out = Path(text)
+    if out.is_dir():
+        raise UsageError(f"--out {out} is a folder; give a file name such as {out}/player.json")
+    try:
+        return check_output(out)
+    except FileRefused as e:
+        raise UsageError(f"--out {e}") from None
+
+
 def run_calibrate(args: argparse.Namespace) -> int:
+    from physics.files import FileRefused, write_atomic
     from physics.realism import calibrate
 
+    out = _output(args.out)  # before the shots are read: a wrong flag is said first
     shots = _read_shots(args.shots, need_outcome=True)
     if len(shots) < calibrate.MIN_SHOTS:
         raise UsageError(f"{args.shots} has {len(shots)} usable shot(s); a taker's fit needs "
                          f"at least {calibrate.MIN_SHOTS}")
-    out = Path(args.out)
-    if out.exists() and out.is_dir():
-        raise UsageError(f"--out {out} is a folder; give a file name such as {out}/player.json")
-    if not out.parent.exists():
-        raise UsageError(f"--out: no such folder {out.parent}")
     name = args.name or out.stem
     t0 = time.perf_counter()
     result = calibrate.calibrate(shots, name, n=args.copies, seed=args.seed,
                                  progress=lambda a, b: print(f"  scale {a}/{b}",
                                                              file=sys.stderr))
     text = json.dumps(result.profile.to_json(), indent=2) + "\n"
-    tmp = out.with_name(out.name + ".part")
     try:
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(out)
+        write_atomic(out, text)
+    except FileRefused as e:  # made a pipe or a device while the fit ran
+        raise UsageError(f"--out {e}") from None
     except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise UsageError(f"cannot write {out}: {e.strerror}") from None
+        raise UsageError(f"cannot write {out}: {e.strerror or e}") from None
     summary = {**result.summary(), "out": str(out), "seconds": round(time.perf_counter() - t0, 1)}
     if args.json:
         print(json.dumps(summary))

@@ -63,14 +63,23 @@ def output_path(text: str | None, flag: str) -> Path | None:
         if not parent.is_dir():
             raise UsageError(f"{flag} {shown}: the folder {short(str(parent))} does not "
                              "exist")
+        from physics.files import output_problem
+
+        problem = output_problem(path)  # a device, a pipe, a socket: never replaced
+        if problem is not None:
+            raise UsageError(f"{flag} {shown} {problem}")
     except (OSError, ValueError) as exc:  # a name too long for the system, a NUL byte
         raise UsageError(f"{flag} {shown} is not a usable file name ({exc})") from None
     return path
 
 
 def write(path: Path, flag: str, content: str) -> None:
+    from physics.files import FileRefused, write_atomic
+
     try:
-        path.write_text(content)
+        write_atomic(path, content)  # whole or not at all; a regular file only
+    except FileRefused as exc:
+        raise UsageError(f"{flag}: {exc}") from None
     except OSError as exc:
         raise UsageError(f"{flag}: cannot write {str(path)!r}: {exc.strerror or exc}") from None
 

@@ -18,10 +18,12 @@ which (physics/club/faults.py); nothing of that change is in the file.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import sqlite3
 import stat
+import tempfile
 import threading
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -490,20 +492,42 @@ class SquadDB:
 
     # ------------------------------------------------------------------ backup
     def backup(self, out: Path) -> None:
-        """A consistent copy through SQLite's online backup (the app may be writing)."""
-        if out.exists():
+        """A consistent copy through SQLite's online backup (the app may be writing).
+        It is made beside out under a temporary name and then linked to out, which
+        fails if anything appeared there meanwhile: a backup never replaces a file,
+        and never writes into a device, a pipe or a socket of that name."""
+        out = Path(out)
+        if out.exists() or out.is_symlink():
             raise ClubError(f"backup {str(out)!r} exists; give a new file name")
         if not out.parent.is_dir():
             raise ClubError(f"backup {str(out)!r}: the folder {str(out.parent)!r} does not exist")
         try:
-            target = sqlite3.connect(str(out))
-        except sqlite3.Error as exc:
-            raise ClubError(f"backup {str(out)!r} cannot be written: {exc}") from None
+            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent)
+            os.close(fd)
+        except OSError as exc:
+            raise ClubError(f"backup {str(out)!r} cannot be written: "
+                            f"{exc.strerror or exc}") from None
         try:
-            with self.lock:
-                self._conn.backup(target)
-        except sqlite3.Error as exc:
-            target.close()
-            out.unlink(missing_ok=True)
-            raise ClubError(f"backup {str(out)!r} cannot be written: {exc}") from None
-        target.close()
+            target = sqlite3.connect(tmp)
+            try:
+                with self.lock:
+                    self._conn.backup(target)
+            finally:
+                target.close()
+            try:
+                os.link(tmp, out)  # EEXIST if out appeared meanwhile: nothing is replaced
+            except FileExistsError:
+                raise
+            except OSError as exc:  # a disk without hard links (FAT, some shares)
+                if exc.errno not in (errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP,
+                                     errno.EMLINK) or os.path.lexists(out):
+                    raise
+                os.rename(tmp, out)
+        except FileExistsError:
+            raise ClubError(f"backup {str(out)!r} exists; give a new file name") from None
+        except (sqlite3.Error, OSError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+            raise ClubError(f"backup {str(out)!r} cannot be written: {reason}") from None
+        finally:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)

@@ -20,7 +20,6 @@ most likely to score for a player against a keeper, and its P(goal).
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import dataclasses
 import errno
@@ -41,6 +40,7 @@ from physics import limits
 from physics import pitch as P
 from physics.chance import CATEGORIES, genes_from_terms, terms_array
 from physics.coaching.colour import COLORMAP, color_top
+from physics.files import FileRefused, output_problem, write_atomic
 from physics.kick import Kick
 from physics.pitch import (
     HALFWAY_M,
@@ -254,6 +254,11 @@ class Store:
                              f"{disk_problem(exc)}") from None
         if not self.dir.is_dir():
             raise _error("out", f" {str(self.dir)!r} is not a directory")
+        for name in ("settings.json", "spots.jsonl", "atlas.csv", "atlas.png"):
+            # A pipe of that name would hang the append; a device would be replaced.
+            problem = output_problem(self.dir / name)
+            if problem is not None:
+                raise _error("out", f" {str(self.dir)!r}: its {name} {problem}")
         if self.settings_path.exists():
             try:
                 old = json.loads(self.settings_path.read_text())
@@ -296,16 +301,11 @@ class Store:
             raise self._failed(self.spots_path, exc) from None
 
     def _write_atomic(self, path: Path, text: str | bytes) -> None:
-        tmp = path.with_name(path.name + ".part")
         try:
-            with open(tmp, "wb") as f:
-                f.write(text if isinstance(text, bytes) else text.encode("utf-8"))
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
+            write_atomic(path, text)  # a new file beside it, synced, renamed over it
+        except FileRefused as exc:
+            raise _error("out", f" {str(self.dir)!r}: {exc}") from None
         except OSError as exc:
-            with contextlib.suppress(OSError):
-                tmp.unlink(missing_ok=True)
             raise self._failed(path, exc) from None
 
     def finish(self, rows: list[dict]) -> tuple[Path, Path]:
