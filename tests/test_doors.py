@@ -242,3 +242,107 @@ def test_predict_reads_a_pipe(tmp_path):
     t.join(30)
     assert out.returncode == 0, out.stderr
     assert '"id": "29"' in out.stdout
+
+
+# ------------------------------------------------------------------ the database's file (item 2)
+
+def _kick():
+    from physics.coaching.session import MeasuredKick
+    from physics.kick import LaunchTerms
+
+    return MeasuredKick(0, "by hand", LaunchTerms(25.0, 15.0, 0.0, 500.0, 90.0))
+
+
+def _kicks_on_disk(path: Path) -> int:
+    import sqlite3
+
+    con = sqlite3.connect(path.resolve().as_uri() + "?mode=ro", uri=True)
+    try:
+        return con.execute("SELECT COUNT(*) FROM kicks").fetchone()[0]
+    finally:
+        con.close()
+
+
+@pytest.mark.parametrize("how", ["replaced", "deleted"])
+def test_a_change_is_not_written_into_a_replaced_or_deleted_file(tmp_path, how):
+    from physics.club.db import ClubError, SquadDB
+    from physics.club.faults import REPLACED
+
+    path = tmp_path / "squad.db"
+    db = SquadDB(path, create_folder=False)
+    db.add_kick(None, _kick())
+    db.backup(tmp_path / "backup.db")
+    db.add_kick(None, _kick())
+    if how == "replaced":
+        os.replace(tmp_path / "backup.db", path)  # a backup restored over it
+        before = path.read_bytes()
+    else:
+        path.unlink()
+    assert db.replaced
+    with pytest.raises(ClubError) as caught:
+        db.add_kick(None, _kick())
+    assert caught.value.kind == REPLACED
+    assert caught.value.reason == "the squad file was replaced on disk; reopen it"
+    if how == "replaced":
+        assert path.read_bytes() == before and _kicks_on_disk(path) == 1
+    else:
+        assert not path.exists()
+    db.reopen()  # the file now at the path: the restored one, or a new squad
+    assert not db.replaced
+    db.add_kick(None, _kick())
+    db.close()
+    assert _kicks_on_disk(path) == (2 if how == "replaced" else 1)
+
+
+@pytest.mark.parametrize("how", ["replaced", "deleted"])
+def test_no_kick_is_lost_when_the_squad_file_is_replaced_under_the_app(tmp_path, how):
+    """The issue's case: the app runs, a backup is restored over its file (or the
+    file is deleted), seven kicks are entered. Each screen line says the file was
+    replaced; nothing goes into the orphan; Save again opens the file now on disk
+    and saves all seven there, and a restart finds them."""
+    import viser
+
+    from app.gui.main import build_app
+    from physics.club.db import SquadDB
+
+    path = tmp_path / "squad.db"
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    db = SquadDB(path, create_folder=False)
+    app = build_app(server, "default", squad=db)
+    said: list[str] = []
+    app.squad.notify_client = lambda client, title, body: said.append(f"{title}: {body}")
+
+    class Event:
+        client = None
+        client_id = None
+
+    try:
+        app.coaching.add_measured(_kick().terms, None)
+        db.backup(tmp_path / "backup.db")
+        assert _kicks_on_disk(path) == 1 and not said
+        if how == "replaced":
+            os.replace(tmp_path / "backup.db", path)
+        else:
+            path.unlink()
+        for _ in range(7):
+            app.coaching.add_measured(_kick().terms, None)
+        assert len(app.state.measured) == 8 and len(said) == 7, said
+        assert all(s.startswith("Not saved: The squad file was replaced on disk; reopen it")
+                   and "kept on screen" in s for s in said), said
+        assert "7 change(s) not saved yet" in app.squad.unsaved_note.content
+        if how == "replaced":
+            assert _kicks_on_disk(path) == 1  # the restored file, untouched
+        else:
+            assert not path.exists()
+        app.squad.on_save_again(Event())
+        assert said[-1].startswith("Saved"), said
+        assert app.squad.unsaved_note.content == ""
+        app.coaching.add_measured(_kick().terms, None)  # and the next kick lands too
+    finally:
+        app.stop()
+        server.stop()
+        db.close()
+    restarted = SquadDB(path, mode="read")
+    want = (1 if how == "replaced" else 0) + 7 + 1
+    assert sum(len(r.kicks) for r in restarted.sessions()) == want
+    restarted.close()

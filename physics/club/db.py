@@ -137,6 +137,87 @@ class SquadDB:
         self._copy: faults.ReadOnlyCopy | None = None
         self._conn = self._open(self.path, not given if create_folder is None else create_folder,
                                 mode)
+        self._identity = self._file_identity()
+        self._orphaned = False  # the file was replaced and its connection let go
+        self._wal_identity: tuple[int, int] | None = None
+        self._shm_identity: tuple[int, int] | None = None
+        self._note_sides()
+
+    def _note_sides(self) -> None:
+        """The -wal and -shm this connection writes, by device and inode."""
+        for suffix, attr in (("-wal", "_wal_identity"), ("-shm", "_shm_identity")):
+            try:
+                st = os.stat(self.path.with_name(self.path.name + suffix))
+            except OSError:
+                continue
+            setattr(self, attr, (st.st_dev, st.st_ino))
+
+    # ------------------------------------------------------------------ identity
+    def _file_identity(self) -> tuple[int, int] | None:
+        """(device, inode) of the file at the path, None when there is none."""
+        try:
+            st = os.stat(self.path)
+        except OSError:
+            return None
+        return (st.st_dev, st.st_ino)
+
+    def _replaced_error(self) -> ClubError:
+        gone = "deleted" if self._file_identity() is None else "replaced by another file"
+        return self._fail(f"was not changed: the file was {gone} while it was open; "
+                          "reopen it", faults.REPLACED)
+
+    def _check_identity(self) -> None:
+        """Refuse a change when the file at the path is no longer the one open: a
+        backup restored over it (renamed: another inode), or the file deleted. SQLite
+        would go on writing into the open, orphaned file, and those changes would be
+        gone at the next start. Checked inside the transaction, before COMMIT."""
+        if not self.read_only and self._file_identity() != self._identity:
+            raise self._replaced_error()
+
+    def _let_go(self) -> None:
+        """Close the connection to the orphaned file at once. Its -wal still sits
+        beside the path under the new file's name: any program opening the restored
+        file would read the old file's pages from it (the test saw the restored
+        backup's 1 kick read as 2). Closing checkpoints that -wal into the orphan and
+        removes it, so the restored file is read as it was restored."""
+        with contextlib.suppress(sqlite3.Error):
+            self._conn.close()
+        self._drop_copy()
+        self._orphaned = True
+        # SQLite sees the file moved (SQLITE_READONLY_DBMOVED) and will not checkpoint
+        # on close, so the old -wal and -shm stay: removed here, only when they are the
+        # very files this connection wrote (their device and inode, as last committed).
+        for suffix, known in (("-wal", self._wal_identity), ("-shm", self._shm_identity)):
+            side = self.path.with_name(self.path.name + suffix)
+            try:
+                st = os.stat(side)
+            except OSError:
+                continue
+            if known is not None and (st.st_dev, st.st_ino) == known:
+                with contextlib.suppress(OSError):
+                    os.unlink(side)
+
+    @property
+    def replaced(self) -> bool:
+        """True when the file at the path is not the one this connection writes."""
+        return not self.read_only and (self._orphaned or self._file_identity() != self._identity)
+
+    def reopen(self) -> None:
+        """Open the file now at the path (a restored backup; a new squad database if
+        it was deleted), in place of the one open. The old connection is closed
+        first: its last changes go into the old file, and its -wal beside the path
+        (which belongs to the old file) is checkpointed and removed, so it is never
+        read as the new file's. A file that is refused leaves this closed (every
+        change is then refused as "closed", and kept by the caller)."""
+        with self.lock:
+            if not self._orphaned:
+                self._let_go()
+            self.read_only = False
+            self._conn = self._open(self.path, False, "write")
+            self._identity = self._file_identity()
+            self._orphaned = False
+            self._wal_identity = self._shm_identity = None
+            self._note_sides()
 
     # ------------------------------------------------------------------ opening
     def _fail(self, problem: str, kind: str | None = None) -> ClubError:
@@ -321,6 +402,8 @@ class SquadDB:
         with self.lock:
             if self.read_only:
                 raise self._fail("is open read-only; nothing was saved", faults.READ_ONLY)
+            if self._orphaned:
+                raise self._replaced_error()
             try:
                 _rollback(self._conn)  # a transaction a failed ROLLBACK left open
                 self._conn.execute("BEGIN IMMEDIATE")
@@ -331,7 +414,15 @@ class SquadDB:
                 raise self.write_error(exc) from None
             try:
                 yield self._conn
+                self._check_identity()
                 self._conn.execute("COMMIT")
+                if self._wal_identity is None:  # made by the first change
+                    self._note_sides()
+            except ClubError as exc:
+                _rollback(self._conn)
+                if exc.kind == faults.REPLACED:
+                    self._let_go()
+                raise
             except sqlite3.Error as exc:
                 _rollback(self._conn)
                 raise self.write_error(exc) from None
@@ -341,6 +432,9 @@ class SquadDB:
 
     def _query(self, sql: str, args: Sequence = ()) -> list[tuple]:
         with self.lock:
+            if self._orphaned:
+                raise self._fail("cannot be read: the file was replaced on disk; reopen it",
+                                 faults.REPLACED)
             try:
                 return self._conn.execute(sql, args).fetchall()
             except sqlite3.DatabaseError as exc:
@@ -497,6 +591,9 @@ class SquadDB:
         fails if anything appeared there meanwhile: a backup never replaces a file,
         and never writes into a device, a pipe or a socket of that name."""
         out = Path(out)
+        if self._orphaned:
+            raise self._fail("cannot be backed up: the file was replaced on disk; reopen it",
+                             faults.REPLACED)
         if out.exists() or out.is_symlink():
             raise ClubError(f"backup {str(out)!r} exists; give a new file name")
         if not out.parent.is_dir():

@@ -10,8 +10,8 @@ import sqlite3
 import tempfile
 from pathlib import Path
 
-FULL, READ_ONLY, LOCKED, CORRUPT, DISK, CLOSED = (
-    "full", "read-only", "locked", "corrupt", "disk", "closed")
+FULL, READ_ONLY, LOCKED, CORRUPT, DISK, CLOSED, REPLACED = (
+    "full", "read-only", "locked", "corrupt", "disk", "closed", "replaced")
 # SQLite's primary result codes (the low byte of an extended code).
 _CODES = {13: FULL, 8: READ_ONLY, 5: LOCKED, 6: LOCKED, 11: CORRUPT, 26: CORRUPT,
           10: DISK, 14: DISK}
@@ -20,7 +20,7 @@ LOW_SPACE_BYTES = 1 << 20  # an I/O error with less than this free is a full dis
 
 class ClubError(Exception):
     """The squad database cannot be used: one line naming the file and the problem.
-    kind: one of FULL, READ_ONLY, LOCKED, CORRUPT, DISK, CLOSED, or None (the
+    kind: one of FULL, READ_ONLY, LOCKED, CORRUPT, DISK, CLOSED, REPLACED, or None (the
     request itself was refused); reason: that kind in a few plain words."""
 
     def __init__(self, message: str, kind: str | None = None, reason: str | None = None):
@@ -37,6 +37,9 @@ def reason(kind: str, busy_timeout_s: float) -> str:
         CORRUPT: "the database file is corrupt",
         DISK: "the disk reported an error",
         CLOSED: "the app is stopping",
+        # The file at the path is not the one open (a backup restored over it, or it
+        # was deleted): a change written now would go into a file nobody sees again.
+        REPLACED: "the squad file was replaced on disk; reopen it",
     }[kind]
 
 

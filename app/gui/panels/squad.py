@@ -22,6 +22,7 @@ import viser
 from app.gui.state import AppState
 from app.web.rate import CLICKS, RateLimit
 from physics.club.db import ClubError, SquadDB
+from physics.club.faults import REPLACED
 from physics.club.history import Progress, progress, usual_kick_p_goal
 from physics.coaching.export import kick_report
 from physics.coaching.session import MeasuredKick, Session
@@ -103,7 +104,8 @@ class SquadPanel:
                                            hint="whose saved sessions to show")
             self.refresh_button = gui.add_button("Refresh")
             self.save_again = gui.add_button("Save again", hint="save the changes the "
-                                             "database could not take (a full disk, a lock)")
+                                             "database could not take (a full disk, a lock; "
+                                             "a replaced file is opened again)")
             self.unsaved_note = gui.add_markdown("")
             self.listing = gui.add_markdown("")
             self.plot = gui.add_html("")
@@ -200,7 +202,9 @@ class SquadPanel:
             self._say(client, quiet, f"Not saved: {item.what}: {exc}")
         if error is not None:
             self._say(client, quiet, f"Not saved: {error.reason}; {what} is kept on screen "
-                      "and saved with the next change (or Squad > Save again)")
+                      + ("(Squad > Save again opens the file now on disk and saves it there)"
+                         if error.kind == REPLACED else
+                         "and saved with the next change (or Squad > Save again)"))
         elif waited:
             self._say(client, quiet, f"Saved: {what} and the {waited} change(s) that were "
                       "waiting", title="Saved")
@@ -230,6 +234,13 @@ class SquadPanel:
             return
         with self._save_lock:
             n = len(self._unsaved)
+            try:
+                self._reopen_if_replaced()
+            except ClubError as exc:
+                self._say(event.client, False, f"Not saved: {exc}; {n} change(s) still kept "
+                          "on screen")
+                self._show_unsaved(exc)
+                return
             error, dropped = self._flush()
         for item, exc in dropped:
             self._say(event.client, False, f"Not saved: {item.what}: {exc}")
@@ -242,6 +253,20 @@ class SquadPanel:
         self._show_unsaved(error)
         if error is None and n:
             self.refresh()
+
+    def _reopen_if_replaced(self) -> None:
+        """*Save again* after the squad file was replaced (a backup restored over it)
+        or deleted: open the file now at the path, and save what waits into it. The
+        hand sessions are forgotten: their ids belong to the old file (in a restored
+        one the same id may be another sitting), so the next kick starts its own."""
+        if not self.db.replaced:
+            return
+        self.db.reopen()
+        with self._hand_lock:
+            self._hand_session.clear()
+            self._sitting += 1
+        print(f"freekick: the squad file {self.db.path} was replaced on disk; reopened it",
+              flush=True)
 
     def _say(self, client, quiet: bool, line: str, title: str = "Not saved") -> None:
         if quiet:
