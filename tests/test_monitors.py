@@ -10,6 +10,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from physics.coaching.session import SessionError, read_csv
 from physics.flight import simulate
@@ -95,3 +97,74 @@ def test_an_unknown_header_is_one_line_naming_what_it_reads(tmp_path):
     assert r.returncode == 2 and r.stdout == ""
     assert r.stderr.count("\n") == 1 and "Launch Direction" in r.stderr
     assert r.stderr.startswith("freekick session: error: ")
+
+
+# --------------------------------------------------------------------------- issue 30
+
+TM_HEAD = "Shot,Ball Speed (mph),Launch Angle,Launch Direction,Spin Rate,Spin Axis\n"
+
+
+def test_a_header_and_a_units_row_that_disagree_are_refused_and_ones_that_agree_read():
+    with pytest.raises(SessionError, match="line 2: the header says ball speed in mph, "
+                                           "the units row under it says km/h"):
+        read_csv(TM_HEAD + ",[km/h],[deg],[deg],[rpm],[deg]\n1,60,16,0,600,0\n")
+    s = read_csv(TM_HEAD + ",[mph],[deg],[deg],[rpm],[deg]\n1,60,16,0,600,0\n")
+    assert s.kicks[0].terms.speed_mps == pytest.approx(60 * 0.44704) and not s.errors
+
+
+@pytest.mark.parametrize("header", [
+    "Shot,Ball Speed (mph),Ball Speed (mph),Launch Angle,Launch Direction,Spin Rate,Spin Axis",
+    "Shot,Ball Speed (mph),Ball Speed (km/h),Launch Angle,Launch Direction,Spin Rate,Spin Axis",
+    "Shot,Ball Speed (mph),Launch Angle,Launch Direction,Spin Rate,Spin Axis,Spin Axis",
+])
+def test_two_columns_for_one_quantity_are_refused(header):
+    cells = header.count(",")
+    with pytest.raises(SessionError, match="2 columns for .*which one to read is not clear"):
+        read_csv(header + "\n" + ",".join(["1"] + ["10"] * cells) + "\n")
+
+
+def test_a_first_row_of_dashes_is_a_kick_with_no_readings_not_a_units_row():
+    s = read_csv(TM_HEAD + "1,-,-,-,-,-\n2,60,16,0,600,0\n")
+    assert [k.label for k in s.kicks] == ["2"]
+    assert s.kicks[0].terms.speed_mps == pytest.approx(60 * 0.44704)  # mph, the header's
+    assert s.errors == [(2, "column 'Ball Speed (mph)' has no reading in this row")]
+    with pytest.raises(SessionError, match="does not say ball speed's unit"):  # not '-' as one
+        read_csv("Shot,Ball Speed,Launch Angle,Launch Direction,Spin Rate,Spin Axis\n"
+                 "1,-,-,-,-,-\n2,60,16,0,600,0\n")
+
+
+@pytest.mark.parametrize("axis", ["1e308", "270", "-180.5", "inf"])
+def test_a_spin_axis_outside_a_half_turn_is_refused_not_wrapped(axis):
+    s = read_csv(TM_HEAD + f"1,60,16,0,600,{axis}\n")
+    assert not s.kicks and len(s.errors) == 1 and s.errors[0][0] == 2
+    assert "Spin Axis" in s.errors[0][1]
+
+
+def test_flightscope_sign_and_side_together_are_refused():
+    s = read_csv("Shot,Ball (km/h),Launch V,Launch H,Spin (rpm),Spin Axis\n"
+                 "1,96,16,-3.2 L,600,0\n2,96,16,+3.2 R,600,0\n3,96,16,3.2 L,600,-5 R\n"
+                 "4,96,16,3.2 L,600,0\n")
+    assert [k.label for k in s.kicks] == ["4"] and s.kicks[0].terms.azimuth_deg == 3.2
+    assert [line for line, _ in s.errors] == [2, 3, 4]
+    assert all("both a sign and a side" in why for _, why in s.errors)
+
+
+def test_a_unit_after_a_comma_is_read():
+    s = read_csv('Shot,"Ball Speed, km/h",Launch Angle,Launch Direction,Spin Rate,Spin Axis\n'
+                 "1,90,16,0,600,0\n")
+    assert s.kicks[0].terms.speed_mps == pytest.approx(25.0)
+
+
+@given(st.text(alphabet="0123456789١٢٣０１２_.", min_size=1, max_size=6))
+def test_a_reading_is_plain_ascii_digits(text):
+    s = read_csv(TM_HEAD + f"1,{text},16,0,600,0\n")
+    plain = text.isascii() and "_" not in text
+    try:
+        float(text)
+        number = plain
+    except ValueError:
+        number = False
+    if number and 0 < float(text) * 0.44704 * 3.6 <= 216:
+        assert len(s.kicks) == 1
+    else:
+        assert not s.kicks and len(s.errors) == 1
