@@ -11,6 +11,7 @@ import errno
 import json
 import math
 import numbers
+import re
 import stat
 from collections.abc import Iterable
 from pathlib import Path
@@ -149,6 +150,21 @@ def finite(value: object) -> bool:
         return math.isfinite(value)
     except OverflowError:  # an integer beyond any float
         return False
+
+
+# A number as a file or a person types it: ASCII digits, an optional sign, point
+# and exponent. float() also takes '١٠' (Arabic-Indic), '１０' (full width), '1_0'
+# and 'nan', none of which is a reading from a launch monitor or a tapped pixel.
+PLAIN_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
+
+
+def plain_float(text: str) -> float:
+    """text (spaces around it dropped) as a float, or ValueError when it is not
+    PLAIN_NUMBER. The result may still be inf ('1e999'): callers check finite."""
+    stripped = text.strip()
+    if not PLAIN_NUMBER.fullmatch(stripped):
+        raise ValueError(f"not a plain number: {stripped[:40]!r}")
+    return float(stripped)
 
 
 def number(value: Any, path: str, error: type[Exception], lo: float | None = None,

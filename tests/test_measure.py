@@ -236,7 +236,11 @@ def test_corners_in_the_wrong_order_make_no_goal(tmp_path, capsys):
     ("1,2;3,4;5,6", "needs 4 pixels"),
     ("1,2;3,4;5,6;7", "needs a pixel as u,v"),
     ("1,2;3,4;5,6;x,8", "must be numbers"),
-    ("1,2;3,4;5,6;nan,8", "finite"),
+    ("1,2;3,4;5,6;nan,8", "must be numbers"),
+    ("1,2;3,4;5,6;1e999,8", "finite"),
+    ("1,2;3,4;5,6;١٠,8", "must be numbers"),  # Arabic-Indic digits: float() takes them
+    ("1,2;3,4;5,6;１０,8", "must be numbers"),  # full width
+    ("1,2;3,4;5,6;1_0,8", "must be numbers"),
 ])
 def test_bad_corner_text_is_one_line(tmp_path, capsys, corners, words):
     code = main(["measure", str(tmp_path / "x.mp4"), "--corners", corners, "--ball-px", "1,2"])

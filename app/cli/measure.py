@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 from pathlib import Path
 
 from app.cli.common import (
@@ -40,6 +41,10 @@ def add_parser(sub) -> None:
                         "(default 0: not modelled)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_air_arguments(p)
+    # A pixel list that starts with a minus ("-5,40;...", a corner just off the frame's
+    # left) is a value, not an unknown flag: argparse reads only plain negative numbers
+    # so, and this widens its own test to numbers followed by a comma.
+    p._negative_number_matcher = re.compile(r"^-\d+$|^-\d*\.\d+$|^-\d*\.?\d+\s*,")
     p.set_defaults(run=run_measure)
 
 
@@ -83,13 +88,20 @@ def run_measure(args: argparse.Namespace) -> int:
     ball = parse_pixel(args.ball_px, "--ball-px")
     if not (math.isfinite(args.readout_ms) and 0.0 <= args.readout_ms <= 100.0):
         raise UsageError(f"--readout-ms must lie in 0-100, got {args.readout_ms:g}")
+    given = Taps(corners, ball)
+    try:  # the taps' geometry before the clip is opened: corners in a line cost nothing
+        given.check_goal_shape()
+        given.check_seen_from_front()
+    except MeasureError as exc:
+        raise UsageError(f"--corners / --ball-px: {exc}") from None
     path = Path(args.video)
     check_video(path)
     scenario = apply_air_arguments(load(args.scenario), args)
     try:
-        m = measure_clip(path, Taps(corners, ball), scenario, args.readout_ms / 1e3)
+        m = measure_clip(path, given, scenario, args.readout_ms / 1e3, name=path.name)
     except MeasureError as exc:
-        raise UsageError(f"{path.name}: {exc}") from None
+        text = str(exc)  # the clip named once: most of the library's lines name it
+        raise UsageError(text if path.name in text else f"{path.name}: {text}") from None
     if args.json:
         print(json.dumps({"video": str(path), "scenario": scenario.name, **m.to_json()}))
         return 0

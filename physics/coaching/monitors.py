@@ -22,7 +22,7 @@ import math
 import re
 from dataclasses import dataclass
 
-from physics import limits
+from physics import limits, schema
 from physics.kick import KickError
 
 MPS_PER = {"mph": 0.44704, "kmh": 1 / 3.6, "mps": 1.0}
@@ -59,9 +59,6 @@ def split_header(cell: str) -> tuple[str, str | None]:
     return text, unit
 
 
-# A reading: plain ASCII digits, as a monitor writes them. float() would also take
-# '١٠' (Arabic-Indic), '１０' (full width) and '1_0', none of which an export holds.
-NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 DASHES = re.compile(r"[-\u2010-\u2015\u2212]+")  # '-', '--', an en or em dash: no reading
 # A units row's cell: '[mph]', '(deg)', 'rpm', '°', '%': words or symbols, no digit.
 UNIT_CELL = re.compile(r"[\[(]?\s*[^\W\d_][^\d\[\]()]*[\])]?|[\[(]?\s*[°%]\s*[\])]?")
@@ -111,9 +108,10 @@ class Monitor:
                                     f"{raw[:40]!r}; give one (3.2 L or -3.2)")
                 raw, sign = m.group(1), (1.0 if m.group(2).upper() == "R" else -1.0)
         raw = raw.replace("°", "").strip()
-        if not NUMBER.fullmatch(raw):
-            raise KickError(f"column '{name}' is not a number: {raw[:40]!r}")
-        value = float(raw)
+        try:
+            value = schema.plain_float(raw)  # ASCII digits only (physics/schema.py)
+        except ValueError:
+            raise KickError(f"column '{name}' is not a number: {raw[:40]!r}") from None
         if not math.isfinite(value):
             raise KickError(f"column '{name}' must be finite, got {raw[:40]!r}")
         if term == "axis" and not limits.KICK.axis_tilt_deg.contains(value):

@@ -10,3 +10,7 @@ from __future__ import annotations
 class MeasureError(ValueError):
     """A clip, a tap or a fit that cannot give a kick: one line naming what is wrong
     and its limit."""
+
+
+class Stopped(MeasureError):
+    """A measurement stopped on request (the app's Stop): not the clip's fault."""

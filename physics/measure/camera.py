@@ -37,6 +37,7 @@ MAX_TAP_RESIDUAL_PX = 8.0
 # The goal must be big enough in the frame to measure from: its mouth at least
 # this wide in pixels (at 720p a goal 40 m away is about 200 px wide).
 MIN_GOAL_WIDTH_PX = 40.0
+MIN_TURN_SINE = 0.05  # a goal's corner turns by 90 degrees head on, by more than 3 seen askew
 # Fields of view (across the frame's longer side) tried to start the pose: a
 # phone's wide lens to a long zoom.
 START_FOVS_DEG = (120.0, 100.0, 85.0, 70.0, 60.0, 50.0, 42.0, 35.0, 28.0, 20.0, 12.0, 6.0)
@@ -190,13 +191,38 @@ class Taps:
                 raise MeasureError(f"{name} ({u:g}, {v:g}) px lies outside the "
                                    f"{width_px} x {height_px} px frame")
 
+    def check_seen_from_front(self) -> None:
+        """The goal as a camera in front of it sees it, upright: each post's foot
+        below its top, the left post left of the right, and the ball below the
+        crossbar (it lies on the grass before the goal). Checked before a clip is
+        decoded: taps that cannot be a goal cost no worker time."""
+        lf, lt, rt, rf = (np.array(c, dtype=np.float64) for c in self.corners_px)
+        order = ("tap them in order: left post's foot, left post's top, right post's top, "
+                 "right post's foot, as the camera sees them")
+        if not (lf[1] > lt[1] and rf[1] > rt[1]):
+            raise MeasureError(f"the four corners do not make a goal seen from the front: "
+                               f"each post's foot must be below its top in the frame; {order}")
+        if not (rf[0] > lf[0] and rt[0] > lt[0]):
+            raise MeasureError(f"the four corners do not make a goal seen from the front: the "
+                               f"left post must be left of the right post; {order}")
+        u, v = self.ball_px
+        s = (u - lt[0]) / (rt[0] - lt[0])
+        bar_v = lt[1] + s * (rt[1] - lt[1])  # the crossbar's line, at the ball's column
+        if not v > bar_v:
+            raise MeasureError(f"the ball ({u:g}, {v:g}) px is above the crossbar in the frame; "
+                               "it lies on the grass in front of the goal: tap its centre")
+
     def check_goal_shape(self) -> None:
         """The corners must make a convex quadrilateral in tap order, big enough."""
         c = np.array(self.corners_px, dtype=np.float64)
         edges = np.roll(c, -1, axis=0) - c
         cross = edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1] \
             - edges[:, 1] * np.roll(edges, -1, axis=0)[:, 0]
-        if not (np.all(cross > 0) or np.all(cross < 0)):
+        # Each turn by at least MIN_TURN_SINE (3 degrees), not merely a sign: four
+        # corners in a line differ from zero by rounding alone.
+        lengths = np.linalg.norm(edges, axis=1)
+        sine = cross / np.maximum(lengths * np.roll(lengths, -1), 1e-12)
+        if not (np.all(sine > MIN_TURN_SINE) or np.all(sine < -MIN_TURN_SINE)):
             raise MeasureError("the four corners do not make a goal: tap them in order, left "
                                "post's foot, left post's top, right post's top, right post's "
                                "foot, with no edge crossing another")
@@ -219,6 +245,7 @@ def solve_camera(taps: Taps, width_px: int, height_px: int, ball_m, goal_width_m
 
     taps.check_in_frame(width_px, height_px)
     taps.check_goal_shape()
+    taps.check_seen_from_front()
     world = np.vstack([goal_corners_m(goal_width_m, goal_height_m),
                        np.asarray(ball_m, dtype=np.float64)[None, :]])
     seen = taps.array()

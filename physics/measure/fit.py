@@ -29,8 +29,11 @@ derived figures (spin rate, tilt, the bend) through their gradients.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -38,8 +41,9 @@ from physics import launch
 from physics.core import layout as L
 from physics.flight import simulate_params
 from physics.kick import Kick, LaunchTerms
-from physics.measure import MeasureError
+from physics.measure import MeasureError, Stopped
 from physics.measure.camera import (
+    MAX_TAP_RESIDUAL_PX,
     TAP_SD_PX,
     Camera,
     CameraFit,
@@ -49,7 +53,7 @@ from physics.measure.camera import (
     solve_camera,
 )
 from physics.measure.render import POST_THICKNESS_M
-from physics.measure.track import Detections, Track, detect, follow, pick
+from physics.measure.track import Detections, Track, detect, follow, pick, probe
 from physics.scenario import Scenario
 
 KICK_NAMES = ("speed_mps", "launch_deg", "azimuth_deg", "backspin_rpm", "sidespin_rpm",
@@ -82,6 +86,22 @@ T_MAX_S = 4.0
 GATE_SIGMAS = 5.0
 GATE_MIN_PX = 4.0
 FRAME_MARGIN_PX = 2.0  # a ball this close to the goal frame's image is not used
+# A fit is judged before it is shown (issue 30: a clip of repeated frames "measured"
+# 180 km/h pinned at the speed's bound, 97.5 px off, a 156.7 degree lens, "give or
+# take 2381 km/h"). Refused: the track further from the fitted flight than the taps
+# may be from the camera's (MAX_TAP_RESIDUAL_PX, 8 px; the synthetic clips fit to
+# about a pixel); a field of view no phone has; a kick term at its search box's
+# edge (the fit wanted more); a speed less sure than a quarter of itself.
+MAX_FIT_RESIDUAL_PX = 8.0
+HFOV_RANGE_DEG = (4.0, 125.0)
+EDGE_SHARE = 1e-4  # within this share of the box's span from an end: at the edge
+MAX_SPEED_SE_SHARE = 0.25
+# Repeated frames: a clip re-timed to a higher rate shows each frame several times,
+# so the ball stands still between frames while it flies. A step of the followed
+# track shorter than REPEAT_PX is a repeat; more than MAX_REPEAT_SHARE of them and
+# the clip is refused, its true rate estimated.
+REPEAT_PX = 0.05
+MAX_REPEAT_SHARE = 0.3
 # The coarse grid the fit starts from (spinless kicks): the least squares walks
 # from the best of them, so a step of a fifth of each range is enough.
 START_SPEEDS_MPS = (16.0, 22.0, 28.0, 34.0)
@@ -363,8 +383,15 @@ def _solve(model: FlightModel, obs: Observations, x0: np.ndarray, loss: str,
 
 
 def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
-             scenario: Scenario, readout_s: float = 0.0) -> Measurement:
-    """The kick that best reproduces the track, with its standard errors."""
+             scenario: Scenario, readout_s: float = 0.0,
+             cancel: Callable[[], bool] | None = None) -> Measurement:
+    """The kick that best reproduces the track, with its standard errors.
+    cancel() true: Stopped, between the fit's stages."""
+
+    def check_cancel() -> None:
+        if cancel is not None and cancel():
+            raise Stopped("stopped")
+
     model = FlightModel(scenario)
     info = det.info
     world = np.vstack([goal_corners_m(scenario.goal_width_m, scenario.goal_height_m),
@@ -389,6 +416,7 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
         used = _used(model, x, frames, uv, info.fps, rest, det.rest_radius_px)
         _enough(int(used.sum()), "in flight before the goal line")
         obs = observations(frames[used], uv[used], radius[used])
+        check_cancel()
         x = _solve(model, obs, x, "soft_l1", max_nfev=60).x
     # The model as the gate: every frame's candidate nearest the fitted flight.
     for _ in range(2):
@@ -403,6 +431,7 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
         frames, uv, radius = frames[used], uv[used], radius[used]
         obs = observations(frames, uv, radius)
         obs = observations(frames, uv, _size_gate(model, x, obs))
+        check_cancel()
         result = _solve(model, obs, x, "linear")
         x = result.x
     return _measurement(model, obs, result, det, camera_fit, x, scenario)
@@ -529,21 +558,101 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
     n_taps = n_track + len(obs.frames)
     tap_res = result.fun[n_taps:n_taps + 10].reshape(-1, 2) * obs.tap_sd_px[:, None]
     tap_rms = float(np.sqrt(np.mean(tap_res**2)))
-    return Measurement(
+    m = Measurement(
         terms=terms, se=se, bend_left_m=float(d0[2]), cross_yz_m=(float(d0[3]), float(d0[4])),
         strike_s=float(x_kick[5]), track_t_s=obs.frames / obs.fps, track_px=obs.uv_px.copy(),
         frames_used=len(obs.frames), frames_total=det.info.frames, residual_px=rms,
         camera=camera, tap_residual_px=tap_rms, fps=det.info.fps, notes=tuple(notes))
+    judge(m)
+    return m
 
 
-def measure_clip(path, taps: Taps, scenario: Scenario, readout_s: float = 0.0) -> Measurement:
-    """The whole measurement of one clip: decode and detect, the camera from the taps,
-    follow the ball, fit the kick."""
+def check_repeats(det: Detections, name: str) -> None:
+    """Refuse a clip whose frames repeat (re-timed to a rate it was not filmed at):
+    timed at the stated rate, its ball flies several times too slowly, and the fit
+    runs to the edge of what a kick can be. Judged on the frames where something
+    moves (a frame's blobs against the one before's): a still scene before the kick
+    may repeat exactly in a compressed clip, a ball in flight never does."""
+    moving = repeats = 0
+    for before, now in zip(det.candidates, det.candidates[1:], strict=False):
+        if not before or not now:
+            continue
+        moving += 1
+        a = np.array([[c.u_px, c.v_px] for c in before])
+        b = np.array([[c.u_px, c.v_px] for c in now])
+        if len(a) == len(b) and float(np.max(np.abs(a - b))) < REPEAT_PX:
+            repeats += 1
+    if moving < MIN_TRACK_POINTS:
+        return
+    share = repeats / moving
+    if share > MAX_REPEAT_SHARE:
+        fps = det.info.fps
+        raise MeasureError(
+            f"{name} repeats its frames ({100 * share:.0f} % of the frames with the ball "
+            f"moving show it where the frame before did): it states {fps:g} fps but was "
+            f"filmed at about {fps * (1.0 - share):.0f}; export it at the rate it was filmed")
+
+
+def judge(m: Measurement) -> None:
+    """Refuse a fit that is not a kick's (see MAX_FIT_RESIDUAL_PX)."""
+    t = m.terms
+    tilt = math.radians(t.axis_tilt_deg)
+    x = np.array([t.speed_mps, t.launch_deg, t.azimuth_deg, t.spin_rpm * math.cos(tilt),
+                  t.spin_rpm * math.sin(tilt)])
+    if not math.isfinite(m.residual_px) or m.residual_px > MAX_FIT_RESIDUAL_PX:
+        raise MeasureError(f"the ball's track does not fit a flight: {m.residual_px:.0f} px "
+                           f"off (the most accepted is {MAX_FIT_RESIDUAL_PX:g} px); check the "
+                           "taps, and that the camera stood still")
+    if m.tap_residual_px > MAX_TAP_RESIDUAL_PX:
+        raise MeasureError(f"with the track, the taps fit the camera to "
+                           f"{m.tap_residual_px:.0f} px (the most accepted is "
+                           f"{MAX_TAP_RESIDUAL_PX:g} px); check the corners and the ball")
+    lo_f, hi_f = HFOV_RANGE_DEG
+    if not lo_f <= m.camera.hfov_deg <= hi_f:
+        raise MeasureError(f"the fit needs a lens of {m.camera.hfov_deg:.0f} degrees across; "
+                           f"a phone's is {lo_f:g}-{hi_f:g}: the track and the taps do not "
+                           "agree (check the corners, and the clip's frame rate)")
+    lo, hi = _bounds()
+    words = ("speed", "launch", "azimuth", "backspin", "sidespin")
+    units = ("m/s", "deg", "deg", "rpm", "rpm")
+    for j, (what, unit) in enumerate(zip(words, units, strict=True)):
+        edge = EDGE_SHARE * (hi[j] - lo[j])
+        if x[j] <= lo[j] + edge or x[j] >= hi[j] - edge:
+            end = lo[j] if x[j] <= lo[j] + edge else hi[j]
+            raise MeasureError(f"the fit ran to the edge of what a kick can be ({what} "
+                               f"{end:g} {unit}): the track is not a kick's at this frame "
+                               "rate (check the clip's rate, and the taps)")
+    if m.se["speed_mps"] > MAX_SPEED_SE_SHARE * m.terms.speed_mps:
+        raise MeasureError(f"the speed is not measured: {m.speed_kmh:.0f} km/h, give or take "
+                           f"{3.6 * m.se['speed_mps']:.0f} (more than a quarter of it); film "
+                           "closer, or with more of the flight in view")
+
+
+def measure_clip(path, taps: Taps, scenario: Scenario, readout_s: float = 0.0,
+                 cancel: Callable[[], bool] | None = None,
+                 name: str | None = None) -> Measurement:
+    """The whole measurement of one clip: the taps' geometry, the clip's bounds and
+    the camera first (one frame decoded), then decode and detect, follow the ball,
+    fit the kick, and judge the fit. cancel() true: Stopped; name: the clip as the
+    person knows it."""
     if not (math.isfinite(readout_s) and 0.0 <= readout_s <= 0.1):
         raise MeasureError(f"the rolling shutter's readout must lie in 0-100 ms, got "
                            f"{readout_s * 1e3:g} ms")
-    det = detect(path, taps.ball_px)
-    cam = solve_camera(taps, det.info.width_px, det.info.height_px, scenario.ball_position_m,
+    name = name or Path(path).name
+    taps.check_goal_shape()  # before any decoding: corners in a line cost nothing
+    taps.check_seen_from_front()
+    info, _ = probe(path, name)
+    cam = solve_camera(taps, info.width_px, info.height_px, scenario.ball_position_m,
                        scenario.goal_width_m, scenario.goal_height_m)
+    det = detect(path, taps.ball_px, cancel, name)
+    check_repeats(det, name)
+    if (det.info.width_px, det.info.height_px) != (info.width_px, info.height_px):
+        raise MeasureError(f"{name} decodes at {det.info.width_px} x {det.info.height_px} px "
+                           f"after a first frame of {info.width_px} x {info.height_px}")
     track = follow(det)
-    return fit_kick(det, track, cam, taps, scenario, readout_s)
+    m = fit_kick(det, track, cam, taps, scenario, readout_s, cancel)
+    notes = list(m.notes)
+    if det.info.cut_short:
+        notes.append(f"the clip stops after {det.info.frames} of the {det.info.declared_frames} "
+                     "frames its file declares: it was cut short (an unfinished copy?)")
+    return dataclasses.replace(m, notes=tuple(notes))

@@ -19,7 +19,7 @@ def parse_pixel(text: str, name: str) -> tuple[float, float]:
     if len(parts) != 2:
         raise MeasureError(f"{name} needs a pixel as u,v; got {schema.short(text)}")
     try:
-        u, v = (float(x) for x in parts)
+        u, v = (schema.plain_float(x) for x in parts)  # ASCII digits: not '١٠' or '1_0'
     except ValueError:
         raise MeasureError(f"{name} must be numbers, got {schema.short(text)}") from None
     if not (math.isfinite(u) and math.isfinite(v)) or max(abs(u), abs(v)) > MAX_TAP_PX:

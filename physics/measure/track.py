@@ -20,13 +20,15 @@ counts the frames and keeps the stills, the second finds the candidates.
 from __future__ import annotations
 
 import math
+import os
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from physics.measure import MeasureError
+from physics.measure import MeasureError, Stopped
 
 # Bounds of a clip (the CLI's and the app's): a free kick lasts about a second, so
 # 20 s is plenty; 2400 frames is 20 s at 120 fps; 4K is the largest phone video.
@@ -34,6 +36,17 @@ MAX_DURATION_S = 20.0
 MAX_FRAMES = 2400
 MAX_SIDE_PX = 3840
 MIN_SIDE_PX = 160
+# Each side bounded is not enough: 3840 x 3840 is 1.3 GB for the five late frames
+# and their median. A frame holds at most 4K's pixels, and a clip at most this
+# many pixels in all (width x height x frames), checked from what the file
+# declares before any decoding and again as it decodes: about 10 s of 4K at
+# 30 fps, or of 1080p at 120 fps. The issue's 2400 frames of 4K (19.9 billion)
+# took 27 s to read and 180 s to measure on the shared machine.
+MAX_FRAME_PX = 3840 * 2160
+MAX_CLIP_PX = 2_500_000_000
+# A clip that decodes to fewer frames than its file declares, by more than this
+# share, was cut short (an unfinished copy or upload): the measurement says so.
+CUT_SHARE = 0.02
 # Below 24 fps the ball moves 1.2 m a frame near the foot and a 1 s flight gives
 # too few points for five unknowns and the strike's time.
 MIN_FPS = 24.0
@@ -64,6 +77,12 @@ class ClipInfo:
     height_px: int
     fps: float
     frames: int
+    declared_frames: int = 0  # what the file says it holds (0: it does not say)
+
+    @property
+    def cut_short(self) -> bool:
+        """Fewer frames decoded than the file declares (by more than CUT_SHARE)."""
+        return self.frames > 0 and self.declared_frames > self.frames * (1.0 + CUT_SHARE) + 1
 
     @property
     def duration_s(self) -> float:
@@ -108,18 +127,31 @@ class Track:
                                "frames")
 
 
-def open_clip(path: Path):
-    """An OpenCV capture of the clip, or a one-line MeasureError."""
+def open_clip(path: Path, name: str | None = None):
+    """An OpenCV capture of the clip, or a one-line MeasureError. name: the clip as
+    the person knows it (the app's upload is kept under a name of the server's)."""
     import cv2
 
     path = Path(path)
     if not path.is_file():
-        raise MeasureError(f"no video file at {path}")
+        raise MeasureError(f"no video file at {name or path}")
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
-        raise MeasureError(f"{path.name} does not decode as a video (OpenCV's FFmpeg cannot "
-                           "open it)")
+        raise MeasureError(f"{name or path.name} does not decode as a video (OpenCV's FFmpeg "
+                           "cannot open it)")
     return cap
+
+
+def quiet_ffmpeg() -> None:
+    """FFmpeg's own lines ('[h264 @ 0x...] error while decoding') off stderr and the
+    server's log: a clip that does not decode is said in one line of ours. OpenCV
+    reads OPENCV_FFMPEG_LOGLEVEL once, when its FFmpeg backend starts (-8: quiet),
+    so this runs when this module is imported, before any clip is opened or
+    written; a value set by the person is kept."""
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
+
+quiet_ffmpeg()
 
 
 def clip_info(cap, name: str) -> ClipInfo:
@@ -135,43 +167,97 @@ def clip_info(cap, name: str) -> ClipInfo:
                            f"{MIN_FPS:g} fps (film at 30, 60 or 120)")
     if fps > MAX_FPS:
         raise MeasureError(f"{name} states {fps:g} fps; the most accepted is {MAX_FPS:g}")
+    check_size(w, h, name)
+    declared = cap.get(cv2.CAP_PROP_FRAME_COUNT)
+    declared = int(declared) if math.isfinite(declared) and 0 < declared < 1e9 else 0
+    check_budget(w, h, min(declared, frame_limit(fps)) if declared else 0, name)
+    return ClipInfo(w, h, fps, 0, declared)
+
+
+def check_size(w: int, h: int, name: str) -> None:
     if not (MIN_SIDE_PX <= min(w, h) and max(w, h) <= MAX_SIDE_PX):
         raise MeasureError(f"{name} is {w} x {h} px; a clip must be {MIN_SIDE_PX}-"
                            f"{MAX_SIDE_PX} px on each side")
-    return ClipInfo(w, h, fps, 0)
+    if w * h > MAX_FRAME_PX:
+        raise MeasureError(f"{name} is {w} x {h} px ({w * h / 1e6:.1f} million a frame); the "
+                           f"most is {MAX_FRAME_PX / 1e6:.1f} million (4K, 3840 x 2160)")
 
 
-def read_stills(path: Path) -> tuple[ClipInfo, np.ndarray, np.ndarray]:
-    """The first pass: the clip's bounds checked, its first frame and the median of
-    its last frames."""
-    cap = open_clip(path)
+def frame_limit(fps: float) -> int:
+    """The most frames a clip at this rate may hold (MAX_DURATION_S, MAX_FRAMES)."""
+    return min(MAX_FRAMES, int(MAX_DURATION_S * fps))
+
+
+def check_budget(w: int, h: int, frames: int, name: str) -> None:
+    """Width x height x frames within MAX_CLIP_PX, before the frames are decoded."""
+    if w * h * frames > MAX_CLIP_PX:
+        most = MAX_CLIP_PX // (w * h)
+        raise MeasureError(f"{name} is {frames} frames of {w} x {h} px, "
+                           f"{w * h * frames / 1e9:.1f} billion pixels; the most read is "
+                           f"{MAX_CLIP_PX / 1e9:.1f} billion ({most} frames at this size): "
+                           "trim it to the kick, or film at a lower size")
+
+
+def probe(path: Path, name: str | None = None) -> tuple[ClipInfo, np.ndarray]:
+    """The clip's bounds from its header, and its first frame: one frame decoded, so
+    the taps can be checked and the camera found before the whole clip is read."""
+    name = name or Path(path).name
+    cap = open_clip(path, name)
     try:
-        info = clip_info(cap, Path(path).name)
+        info = clip_info(cap, name)
+        ok, first = cap.read()
+    finally:
+        cap.release()
+    if not ok or first is None:
+        raise MeasureError(f"{name}: no frame decodes")
+    if first.shape[:2] != (info.height_px, info.width_px):  # a rotated phone clip
+        check_size(first.shape[1], first.shape[0], name)
+        info = ClipInfo(first.shape[1], first.shape[0], info.fps, 0, info.declared_frames)
+    return info, first
+
+
+def read_stills(path: Path, cancel: Callable[[], bool] | None = None,
+                name: str | None = None) -> tuple[ClipInfo, np.ndarray, np.ndarray]:
+    """The first pass: the clip's bounds checked, its first frame and the median of
+    its last frames. cancel() true: Stopped, between two frames."""
+    name = name or Path(path).name
+    cap = open_clip(path, name)
+    try:
+        info = clip_info(cap, name)
         ok, first = cap.read()
         if not ok or first is None:
-            raise MeasureError(f"{Path(path).name}: no frame decodes")
+            raise MeasureError(f"{name}: no frame decodes")
         if first.shape[:2] != (info.height_px, info.width_px):
             # The container's size and the decoded one differ (a rotated phone clip).
-            info = ClipInfo(first.shape[1], first.shape[0], info.fps, 0)
+            check_size(first.shape[1], first.shape[0], name)
+            info = ClipInfo(first.shape[1], first.shape[0], info.fps, 0, info.declared_frames)
         late: deque[np.ndarray] = deque([first], maxlen=LATE_FRAMES)
         n = 1
-        limit = min(MAX_FRAMES, int(MAX_DURATION_S * info.fps))
+        limit = frame_limit(info.fps)
         while True:
+            if cancel is not None and cancel():
+                raise Stopped("stopped")
             ok, frame = cap.read()
             if not ok or frame is None:
                 break
             n += 1
             if n > limit:
-                raise MeasureError(f"{Path(path).name} runs over {limit} frames "
+                raise MeasureError(f"{name} runs over {limit} frames "
                                    f"({MAX_DURATION_S:g} s, at most {MAX_FRAMES} frames): "
                                    "trim it to the kick")
+            if frame.shape != first.shape:
+                raise MeasureError(f"{name} changes its frame size at frame {n} "
+                                   f"({frame.shape[1]} x {frame.shape[0]} px after "
+                                   f"{first.shape[1]} x {first.shape[0]})")
+            check_budget(info.width_px, info.height_px, n, name)  # a file that lied
             late.append(frame)
     finally:
         cap.release()
     if n < MIN_FRAMES:
-        raise MeasureError(f"{Path(path).name} has {n} frames; at least {MIN_FRAMES} are needed")
+        raise MeasureError(f"{name} has {n} frames; at least {MIN_FRAMES} are needed")
     still = np.median(np.stack(late), axis=0).astype(np.uint8)
-    return ClipInfo(info.width_px, info.height_px, info.fps, n), first, still
+    return ClipInfo(info.width_px, info.height_px, info.fps, n, info.declared_frames), first, \
+        still
 
 
 def changed(frame: np.ndarray, first: np.ndarray, late: np.ndarray) -> np.ndarray:
@@ -277,19 +363,21 @@ def ball_at_rest(first: np.ndarray, late: np.ndarray, ball_px, threshold: float
             math.sqrt(area / math.pi))
 
 
-def detect(path: Path, ball_px) -> Detections:
-    """Both passes: the stills, the ball at rest, then every frame's candidates."""
-    info, first, late = read_stills(path)
+def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
+           name: str | None = None) -> Detections:
+    """Both passes: the stills, the ball at rest, then every frame's candidates.
+    cancel() true: Stopped, between two frames."""
+    info, first, late = read_stills(path, cancel, name)
     u, v = ball_px
     if not (0 <= u <= info.width_px and 0 <= v <= info.height_px):
         raise MeasureError(f"the ball ({u:g}, {v:g}) px lies outside the {info.width_px} x "
                            f"{info.height_px} px frame")
-    cap = open_clip(path)
+    cap = open_clip(path, name)
     try:
         ok, frame0 = cap.read()
         ok, frame1 = cap.read()
         if not ok:
-            raise MeasureError(f"{Path(path).name}: the second frame does not decode")
+            raise MeasureError(f"{name or Path(path).name}: the second frame does not decode")
         # The noise's level: a frame before the strike against the first (the ball's
         # own pixels, if it has already left, are well under 1 % of the frame).
         noise = float(np.percentile(changed(frame1, first, late), 99.0))
@@ -298,8 +386,10 @@ def detect(path: Path, ball_px) -> Detections:
         max_area = MAX_AREA_FACTOR * math.pi * max(rest_r, 2.0) ** 2
         per_frame = [(), blobs(changed(frame1, first, late), threshold, max_area)]
         for _ in range(2, info.frames):
+            if cancel is not None and cancel():
+                raise Stopped("stopped")
             ok, frame = cap.read()
-            if not ok:
+            if not ok or frame is None or frame.shape != first.shape:
                 break
             per_frame.append(blobs(changed(frame, first, late), threshold, max_area))
     finally:
