@@ -29,6 +29,20 @@ PUBLISH_PERIOD_S = 1.0 / 30.0  # viser sends at about 60 Hz; 30 Hz is smooth and
 RESOLVE_QUIET_S = 0.3
 
 
+def release_memory() -> None:
+    """Hand freed memory back to the system after a video job: glibc keeps the
+    arenas its threads used (decoded frames, the stills' median), and the server
+    would hold them until it stops. Elsewhere (no glibc) a no-op."""
+    import ctypes
+    import gc
+
+    gc.collect()
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+
+
 class Worker(threading.Thread):
     def __init__(self, state: AppState, view, notify: Callable[[str, str], None]):
         super().__init__(name="freekick-worker", daemon=True)
@@ -55,6 +69,9 @@ class Worker(threading.Thread):
         self.demo_shown = threading.Event()  # set when that item is on screen
         self._demo_solve = False  # the solve running is the demo's (not saved)
         self._video_job: Callable[[], None] | None = None  # app/gui/panels/video.py's next job
+        # A video job reads this between frames and fit stages (Stop, Stop measuring).
+        self.video_cancel = threading.Event()
+        self.video_running = threading.Event()  # a clip is read or measured right now
 
     # -- called from any thread
     def signal(self, what: str) -> None:
@@ -71,6 +88,10 @@ class Worker(threading.Thread):
                 return False
             self.state.solving = True
         self.cancel.clear()
+        if self.video_running.is_set():  # the one worker is on a clip: say why it waits
+            self.notify("The solve waits", "A kick is being measured from a video; the "
+                        "solve starts when it ends (Measured kicks > From video > Stop "
+                        "measuring ends it now).")
         self.signal("solve")
         return True
 
@@ -116,11 +137,19 @@ class Worker(threading.Thread):
     def do_video(self) -> None:
         with self._cond:
             job, self._video_job = self._video_job, None
-        if job is not None:
+        if job is None:
+            return
+        self.video_cancel.clear()
+        self.video_running.set()
+        try:
             job()
+        finally:
+            self.video_running.clear()
+            release_memory()  # a 4K clip's frames: back to the system, not kept
 
     def request_cancel(self) -> None:
         self.cancel.set()
+        self.video_cancel.set()
 
     def stop(self) -> None:
         self.cancel.set()

@@ -67,13 +67,25 @@ class VideoPanel:
         self.ball = gui.add_text("Ball at rest (px)", "", hint="u,v: the ball's centre")
         self.measure = gui.add_button("Measure kick", icon=viser.Icon.RULER_MEASURE,
                                       disabled=True)
+        self.stop_button = gui.add_button("Stop measuring", icon=viser.Icon.PLAYER_STOP,
+                                          disabled=True, hint="end the clip's reading or "
+                                          "measuring now (a solve waiting starts)")
         self.upload.on_upload(self.on_upload)
         self.measure.on_click(self.on_measure)
+        self.stop_button.on_click(self.on_stop)
 
     def stop(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
 
     # -- callbacks (a thread of viser's pool): checks, then the worker
+    def on_stop(self, event) -> None:
+        """End the video job now: it reads the worker's flag between frames and
+        between the fit's stages, and says it stopped."""
+        if not self.click_limit.allow(event.client_id):
+            self.notify_client(event.client, "Too many clicks", "Wait a moment.")
+            return
+        self.worker.video_cancel.set()
+
     def on_upload(self, event) -> None:
         uploaded = self.upload.value
         vi.clear_upload(self.upload)  # the bytes are ours now
@@ -107,6 +119,7 @@ class VideoPanel:
         self.measure.disabled = True
         self.note.content = f"Reading {rc.escape(name)} ..."
         self.worker.run_video(lambda: self.read_first_frame(path, name, event.client))
+        self.stop_button.disabled = False
 
     def on_measure(self, event) -> None:
         client = event.client
@@ -134,6 +147,8 @@ class VideoPanel:
                     if not (0 <= u <= w and 0 <= v <= h):
                         why = f"{what} ({u:g}, {v:g}) lies outside the {w} x {h} px frame"
                         break
+                if why is None:
+                    why = goal_problem(corners, ball)  # before the worker decodes a frame
         if why is not None:
             self.notify_client(client, "Cannot measure", why)
             self.note.content = f"**Not measured**: {rc.escape(why)}"
@@ -143,39 +158,52 @@ class VideoPanel:
         self.measure.disabled = True
         self.note.content = f"Measuring the kick in {rc.escape(self.clip_name)} ..."
         self.worker.run_video(lambda: self.fit(clip, corners, ball, client))
+        self.stop_button.disabled = False
 
     # -- on the worker
     def read_first_frame(self, path: Path, name: str, client) -> None:
+        """The clip's header and first frame only (physics/measure/track.py's probe):
+        the bounds, the pixel budget included, are checked before any other frame is
+        decoded; the whole clip is read when the kick is measured."""
         import cv2
 
         from physics.measure import MeasureError
-        from physics.measure.track import read_stills
+        from physics.measure.track import probe
 
         try:
-            info, first, _ = read_stills(path)
+            info, first = probe(path, name)
         except MeasureError as exc:
             self.note.content = f"**{rc.escape(name)} cannot be used**: {rc.escape(str(exc))}"
             self.notify_client(client, "Cannot use the clip", str(exc))
             return
+        finally:
+            self.stop_button.disabled = True
         with self.lock:
             self.clip, self.size_px = path, (info.width_px, info.height_px)
         self.image.image = cv2.cvtColor(preview(first), cv2.COLOR_BGR2RGB)
         self.image.visible = True
         self.measure.disabled = False
+        frames = f", {info.declared_frames} frames" if info.declared_frames else ""
         self.note.content = (
-            f"**{rc.escape(name)}**: {info.width_px} x {info.height_px} px, {info.fps:g} fps, "
-            f"{info.frames} frames. Enter the goal's four corners and the ball in the clip's "
+            f"**{rc.escape(name)}**: {info.width_px} x {info.height_px} px, {info.fps:g} fps"
+            f"{frames}. Enter the goal's four corners and the ball in the clip's "
             f"pixels (the grid's lines are every {GRID_PX} px), then Measure kick.")
 
     def fit(self, clip: Path, corners, ball, client) -> None:
-        from physics.measure import MeasureError
+        from physics.measure import MeasureError, Stopped
         from physics.measure.camera import Taps
         from physics.measure.fit import measure_clip
 
         scenario = self.coaching.state.scenario
         try:
             try:
-                m = measure_clip(clip, Taps(corners, ball), scenario)
+                # Named as the coach uploaded it, not as the server keeps it (clip.mp4).
+                m = measure_clip(clip, Taps(corners, ball), scenario,
+                                 cancel=self.worker.video_cancel.is_set, name=self.clip_name)
+            except Stopped:
+                self.note.content = (f"**Stopped**: the kick in {rc.escape(self.clip_name)} "
+                                     "was not measured.")
+                return
             except MeasureError as exc:
                 self.note.content = f"**Not measured**: {rc.escape(str(exc))}"
                 self.notify_client(client, "Cannot measure", str(exc))
@@ -187,12 +215,29 @@ class VideoPanel:
                 self.note.content = f"**Measured but not added**: {rc.escape(why)}"
                 self.notify_client(client, "Not added", why)
                 return
+            notes = "".join(f" Note: {rc.escape(n)}." for n in m.notes)
             self.note.content = (f"**{label}** ({rc.escape(self.clip_name)}, {m.frames_used} "
-                                 f"frames, {m.residual_px:.1f} px): {rc.escape(m.words())}.")
+                                 f"frames, {m.residual_px:.1f} px): {rc.escape(m.words())}."
+                                 + notes)
         finally:
             with self.lock:
                 self.measuring = False
             self.measure.disabled = self.clip is None
+            self.stop_button.disabled = True
+
+
+def goal_problem(corners, ball) -> str | None:
+    """Why four corners and a ball cannot be a goal seen from the front, or None
+    (physics/measure/camera.py's checks, run on the callback: they cost nothing)."""
+    from physics.measure.camera import Taps
+
+    try:
+        given = Taps(tuple(corners), tuple(ball))
+        given.check_goal_shape()
+        given.check_seen_from_front()
+    except MeasureError as exc:
+        return str(exc)
+    return None
 
 
 def preview(frame: np.ndarray) -> np.ndarray:
