@@ -32,6 +32,14 @@ WILDCARDS = ("0.0.0.0", "::", "")
 # Every screen holds a websocket, its buffers and a share of each broadcast: a squad
 # and its coaches is about 30; more is a script opening sockets.
 MAX_CLIENTS = 32
+# One address may hold this many of them: one tablet's tabs, not every place (issue
+# 30: one client took all 32). The loopback's own 127.0.0.1 and ::1 are exempt: a
+# reverse proxy in front (README, "From a tablet") brings every screen from there.
+MAX_PER_ADDRESS = 8
+PROXY_ADDRESSES = ("127.0.0.1", "::1")
+# A request path longer than this is answered 414: viser looks a path up as a file,
+# and one longer than the system's name limit was a 500 with a trace in the log.
+MAX_PATH_CHARS = 2048
 _PATCH_LOCK = threading.Lock()
 
 
@@ -61,6 +69,8 @@ class OriginPolicy:
         self.refused = 0
         self.noise = quiet.Quiet()  # what clients did that is said once a while (app/web/quiet.py)
         self.live: Callable[[], int] = lambda: 0  # open websockets, set once the server runs
+        # Their remote addresses, set once the server runs.
+        self.addresses: Callable[[], list[str]] = lambda: []
         names = {"localhost"}
         if host in WILDCARDS:
             hostname = socket.gethostname().lower()
@@ -112,7 +122,31 @@ class OriginPolicy:
             self.refused += 1
             return connection.respond(http.HTTPStatus.SERVICE_UNAVAILABLE,
                                       f"{MAX_CLIENTS} screens are connected; close one first.\n")
+        address = remote_host(connection)
+        if address is not None and address not in PROXY_ADDRESSES and \
+                self.addresses().count(address) >= MAX_PER_ADDRESS:
+            self.refused += 1
+            return connection.respond(http.HTTPStatus.SERVICE_UNAVAILABLE,
+                                      f"{MAX_PER_ADDRESS} screens are open from this device; "
+                                      "close one first.\n")
         return None
+
+
+def remote_host(connection) -> str | None:
+    """The address a connection comes from, or None when the socket does not say."""
+    try:
+        peer = connection.remote_address
+    except (AttributeError, OSError):
+        return None
+    return str(peer[0]) if isinstance(peer, tuple) and peer else None
+
+
+def path_problem(connection, request):
+    """414 for a request path over MAX_PATH_CHARS, else None."""
+    if len(request.path) > MAX_PATH_CHARS:
+        return connection.respond(http.HTTPStatus.REQUEST_URI_TOO_LONG,
+                                  f"The address is over {MAX_PATH_CHARS} characters.\n")
+    return None
 
 
 @contextlib.contextmanager
@@ -131,10 +165,14 @@ def _checked_serve(policy: OriginPolicy, access: AccessCode | None = None) -> It
                 refused = access.process_request(connection, request)
                 if refused is not None:
                     return refused
-            refused = policy.process_request(connection, request)
+            refused = policy.process_request(connection, request) or path_problem(
+                connection, request)
             if refused is not None or process_request is None:
                 return refused
-            response = process_request(connection, request)
+            try:
+                response = process_request(connection, request)
+            except OSError:  # viser's file lookup: a name the system refuses is no file
+                response = connection.respond(http.HTTPStatus.NOT_FOUND, "Not found.\n")
             if access is not None and response is not None:
                 access.decorate(request, response)
             return response
@@ -166,6 +204,7 @@ def viser_server(host: str, port: int, extra_origins: Iterable[str] = (),
     if access is not None:
         access.port = policy.port
     policy.live = vi.live_connections(server)
+    policy.addresses = vi.live_addresses(server)
     loop = vi.event_loop(server)
     if loop is not None:  # accept() out of descriptors: one line a while, not a trace a second
         loop.call_soon_threadsafe(loop.set_exception_handler, policy.noise.exception_handler)

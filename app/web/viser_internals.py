@@ -96,6 +96,21 @@ def live_connections(server: viser.ViserServer) -> Callable[[], int]:
     return lambda: len(ws._live_connections)
 
 
+def live_addresses(server: viser.ViserServer) -> Callable[[], list[str]]:
+    """A function listing the remote address of each websocket open right now."""
+    ws = server._websock_server
+
+    def addresses() -> list[str]:
+        out = []
+        for connection in tuple(ws._live_connections.values()):
+            peer = getattr(connection, "remote_address", None)
+            if isinstance(peer, tuple) and peer:
+                out.append(str(peer[0]))
+        return out
+
+    return addresses
+
+
 def event_loop(server: viser.ViserServer):
     """viser's background asyncio loop (None before it runs)."""
     return server._websock_server._background_event_loop
