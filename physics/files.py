@@ -91,8 +91,9 @@ def output_problem(path: Path) -> str | None:
             return "is a link to a missing file"
         folder = path.parent
         return None if folder.is_dir() else f"cannot be made: no such folder {folder}"
-    except OSError as exc:
-        return f"cannot be looked at ({exc.strerror or exc})"
+    except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the name
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        return f"cannot be looked at ({reason})"
     kind = kind_of(mode)
     return None if kind is None else f"is {kind}, not a regular file; give a file name"
 
@@ -115,7 +116,10 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     target = Path(os.path.realpath(path))
     check_output(target)
     raw = data.encode("utf-8") if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
+    # The temporary name is kept short: a long output name plus mkstemp's own letters
+    # would pass the system's 255-byte limit.
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name[:80]}.", suffix=".part",
+                               dir=target.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(raw)
@@ -149,8 +153,9 @@ def read_limited(path: Path, limit: int, what: str = "file") -> bytes:
         raise FileRefused(f"no such {what}: {shown}") from None
     except IsADirectoryError:
         raise FileRefused(f"{shown} is a folder, not a {what}") from None
-    except OSError as exc:
-        raise FileRefused(f"cannot read {shown}: {exc.strerror or exc}") from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the name
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise FileRefused(f"cannot read {shown}: {reason}") from None
     try:
         mode = os.fstat(fd).st_mode
         kind = kind_of(mode)

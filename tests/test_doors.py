@@ -75,6 +75,12 @@ def test_output_problem_names_what_a_special_file_is(tmp_path):
     assert "a folder" in output_problem(tmp_path)
     assert output_problem(tmp_path / "new.json") is None
     assert "no such folder" in output_problem(tmp_path / "no" / "x.json")
+    assert "null byte" in output_problem(tmp_path / "a\0b.json")  # a problem, not a crash
+    with pytest.raises(FileRefused, match="null byte"):
+        read_limited(tmp_path / "a\0b.csv", 10)
+    long = tmp_path / ("p" * 250 + ".json")  # near the 255-byte limit: the temporary fits
+    write_atomic(long, "{}")
+    assert long.read_text() == "{}"
     link = tmp_path / "link"
     link.symlink_to(paths["fifo"])
     assert "a pipe" in output_problem(link)  # what a link points at is what is written

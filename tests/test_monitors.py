@@ -116,6 +116,9 @@ def test_a_header_and_a_units_row_that_disagree_are_refused_and_ones_that_agree_
     "Shot,Ball Speed (mph),Ball Speed (mph),Launch Angle,Launch Direction,Spin Rate,Spin Axis",
     "Shot,Ball Speed (mph),Ball Speed (km/h),Launch Angle,Launch Direction,Spin Rate,Spin Axis",
     "Shot,Ball Speed (mph),Launch Angle,Launch Direction,Spin Rate,Spin Axis,Spin Axis",
+    # FlightScope's name beside TrackMan's: still two columns for one quantity
+    "Shot,Ball Speed (mph),Ball (km/h),Launch Angle,Launch Direction,Spin Rate,Spin Axis",
+    "Shot,Ball Speed (mph),Launch Angle,Launch Direction,Launch H,Spin Rate,Spin Axis",
 ])
 def test_two_columns_for_one_quantity_are_refused(header):
     cells = header.count(",")

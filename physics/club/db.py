@@ -599,7 +599,8 @@ class SquadDB:
         if not out.parent.is_dir():
             raise ClubError(f"backup {str(out)!r}: the folder {str(out.parent)!r} does not exist")
         try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent)
+            fd, tmp = tempfile.mkstemp(prefix=f".{out.name[:80]}.", suffix=".part",
+                                       dir=out.parent)
             os.close(fd)
         except OSError as exc:
             raise ClubError(f"backup {str(out)!r} cannot be written: "

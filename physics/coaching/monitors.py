@@ -139,6 +139,9 @@ def recognise(header: list[str]) -> Monitor | None:
             if name == "FlightScope" and split_header(first["speed"])[0] == "ball speed" and \
                     split_header(first["direction"])[0] == "launch direction":
                 continue  # TrackMan's names: read as TrackMan
+            for term in columns:  # any monitor's name for the term: 'Ball' beside 'Ball Speed'
+                names_any = {n for names_ in NAMES.values() for n in names_[term]}
+                columns[term] = [cell for cell, text, _ in split if text in names_any]
             for term, hits in columns.items():
                 if len(hits) > 1:
                     raise KickError(f"this {name} export has {len(hits)} columns for "
