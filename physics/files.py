@@ -150,7 +150,7 @@ def read_limited(path: Path, limit: int, what: str = "file") -> bytes:
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
-        raise FileRefused(f"no such {what}: {shown}") from None
+        raise FileRefused(f"no such file: {shown}") from None
     except IsADirectoryError:
         raise FileRefused(f"{shown} is a folder, not a {what}") from None
     except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the name
