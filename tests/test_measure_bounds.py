@@ -219,3 +219,21 @@ def test_the_clip_is_named_once(tmp_path, capsys):
                  "--ball-px", "200,250"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("kick.mp4") == 1, err
+
+
+def test_a_frame_over_the_trackers_size_is_tracked_shrunk_in_the_clips_own_pixels(
+        small, monkeypatch):
+    """The tracker shrinks a frame over TRACK_MAX_PX (4K to 1080p); what it finds is
+    scaled back to the clip's pixels, so the taps, the camera and the kick agree
+    with the full-size tracking of the same clip."""
+    path, taps, full = small
+    monkeypatch.setattr(track, "TRACK_MAX_PX", int(480 * 270 * 0.75**2))  # 360 x 203
+    assert track.tracker_size(480, 270) == (360, 202)
+    det = track.detect(path, taps.ball_px)
+    assert det.first_frame.shape[:2] == (202, 360)
+    assert det.info.width_px == 480 and det.info.height_px == 270
+    shrunk = measure_clip(path, taps, SCENARIO)
+    assert abs(shrunk.terms.speed_mps - full.terms.speed_mps) < 0.05 * full.terms.speed_mps
+    assert abs(shrunk.terms.launch_deg - full.terms.launch_deg) < 1.0
+    assert abs(shrunk.terms.azimuth_deg - full.terms.azimuth_deg) < 1.0
+    assert shrunk.residual_px < 2.0  # in the clip's pixels, as the full-size fit's

@@ -44,6 +44,11 @@ MIN_SIDE_PX = 160
 # took 27 s to read and 180 s to measure on the shared machine.
 MAX_FRAME_PX = 3840 * 2160
 MAX_CLIP_PX = 2_500_000_000
+# The tracker works on frames of at most this many pixels (1080p's): a larger frame
+# (4K) is shrunk (OpenCV's INTER_AREA, a box average) as soon as it is decoded, so
+# the stills, the differences and the blobs cost a quarter as much, and the pixels
+# found are scaled back to the clip's own, where the taps and the camera are.
+TRACK_MAX_PX = 1920 * 1080
 # A clip that decodes to fewer frames than its file declares, by more than this
 # share, was cut short (an unfinished copy or upload): the measurement says so.
 CUT_SHARE = 0.02
@@ -105,7 +110,7 @@ class Detections:
     """Every frame's candidates, and the ball at rest as the stills show it."""
 
     info: ClipInfo
-    first_frame: np.ndarray  # BGR uint8, for showing and tapping
+    first_frame: np.ndarray  # BGR uint8, at the tracker's size (tracker_size)
     candidates: tuple[tuple[Candidate, ...], ...]  # per frame
     rest_px: tuple[float, float]  # the ball at rest: its blob's centroid
     rest_radius_px: float  # from its blob's area
@@ -216,10 +221,26 @@ def probe(path: Path, name: str | None = None) -> tuple[ClipInfo, np.ndarray]:
     return info, first
 
 
+def tracker_size(width_px: int, height_px: int) -> tuple[int, int]:
+    """The frame size the tracker works at: the clip's, or shrunk to TRACK_MAX_PX."""
+    scale = min(1.0, math.sqrt(TRACK_MAX_PX / (width_px * height_px)))
+    return max(1, round(width_px * scale)), max(1, round(height_px * scale))
+
+
+def shrink(frame: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """frame at size (width, height), itself when it is that size already."""
+    import cv2
+
+    if (frame.shape[1], frame.shape[0]) == size:
+        return frame
+    return cv2.resize(frame, size, interpolation=cv2.INTER_AREA)
+
+
 def read_stills(path: Path, cancel: Callable[[], bool] | None = None,
                 name: str | None = None) -> tuple[ClipInfo, np.ndarray, np.ndarray]:
     """The first pass: the clip's bounds checked, its first frame and the median of
-    its last frames. cancel() true: Stopped, between two frames."""
+    its last frames, both at the tracker's size (tracker_size). cancel() true:
+    Stopped, between two frames."""
     name = name or Path(path).name
     cap = open_clip(path, name)
     try:
@@ -231,7 +252,9 @@ def read_stills(path: Path, cancel: Callable[[], bool] | None = None,
             # The container's size and the decoded one differ (a rotated phone clip).
             check_size(first.shape[1], first.shape[0], name)
             info = ClipInfo(first.shape[1], first.shape[0], info.fps, 0, info.declared_frames)
-        late: deque[np.ndarray] = deque([first], maxlen=LATE_FRAMES)
+        size = tracker_size(info.width_px, info.height_px)
+        small_first = shrink(first, size)
+        late: deque[np.ndarray] = deque([small_first], maxlen=LATE_FRAMES)
         n = 1
         limit = frame_limit(info.fps)
         while True:
@@ -250,14 +273,14 @@ def read_stills(path: Path, cancel: Callable[[], bool] | None = None,
                                    f"({frame.shape[1]} x {frame.shape[0]} px after "
                                    f"{first.shape[1]} x {first.shape[0]})")
             check_budget(info.width_px, info.height_px, n, name)  # a file that lied
-            late.append(frame)
+            late.append(shrink(frame, size))
     finally:
         cap.release()
     if n < MIN_FRAMES:
         raise MeasureError(f"{name} has {n} frames; at least {MIN_FRAMES} are needed")
     still = np.median(np.stack(late), axis=0).astype(np.uint8)
-    return ClipInfo(info.width_px, info.height_px, info.fps, n, info.declared_frames), first, \
-        still
+    return ClipInfo(info.width_px, info.height_px, info.fps, n, info.declared_frames), \
+        small_first, still
 
 
 def changed(frame: np.ndarray, first: np.ndarray, late: np.ndarray) -> np.ndarray:
@@ -372,29 +395,45 @@ def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
     if not (0 <= u <= info.width_px and 0 <= v <= info.height_px):
         raise MeasureError(f"the ball ({u:g}, {v:g}) px lies outside the {info.width_px} x "
                            f"{info.height_px} px frame")
+    # The stills are at the tracker's size; sx, sy take its pixels to the clip's.
+    size = (first.shape[1], first.shape[0])
+    sx, sy = info.width_px / size[0], info.height_px / size[1]
     cap = open_clip(path, name)
     try:
         ok, frame0 = cap.read()
         ok, frame1 = cap.read()
-        if not ok:
+        if not ok or frame1 is None:
             raise MeasureError(f"{name or Path(path).name}: the second frame does not decode")
+        full = frame1.shape
+        frame1 = shrink(frame1, size)
         # The noise's level: a frame before the strike against the first (the ball's
         # own pixels, if it has already left, are well under 1 % of the frame).
         noise = float(np.percentile(changed(frame1, first, late), 99.0))
         threshold = max(MIN_THRESHOLD, NOISE_FACTOR * noise)
-        rest_px, rest_r = ball_at_rest(first, late, ball_px, threshold)
-        max_area = MAX_AREA_FACTOR * math.pi * max(rest_r, 2.0) ** 2
-        per_frame = [(), blobs(changed(frame1, first, late), threshold, max_area)]
+        rest_small, rest_r_small = ball_at_rest(first, late, (u / sx, v / sy), threshold)
+        max_area = MAX_AREA_FACTOR * math.pi * max(rest_r_small, 2.0) ** 2
+
+        def found(frame: np.ndarray) -> tuple[Candidate, ...]:
+            cands = blobs(changed(frame, first, late), threshold, max_area)
+            if sx == sy == 1.0:
+                return cands
+            # Edge coordinates (a pixel's centre at +0.5) scale as the frame does.
+            return tuple(Candidate(c.u_px * sx, c.v_px * sy, c.area_px * sx * sy,
+                                   c.radius_px * math.sqrt(sx * sy)) for c in cands)
+
+        per_frame = [(), found(frame1)]
         for _ in range(2, info.frames):
             if cancel is not None and cancel():
                 raise Stopped("stopped")
             ok, frame = cap.read()
-            if not ok or frame is None or frame.shape != first.shape:
+            if not ok or frame is None or frame.shape != full:
                 break
-            per_frame.append(blobs(changed(frame, first, late), threshold, max_area))
+            per_frame.append(found(shrink(frame, size)))
     finally:
         cap.release()
-    return Detections(info, first, tuple(per_frame), rest_px, rest_r, threshold)
+    rest_px = (rest_small[0] * sx, rest_small[1] * sy)
+    return Detections(info, first, tuple(per_frame), rest_px,
+                      rest_r_small * math.sqrt(sx * sy), threshold)
 
 
 def follow(det: Detections) -> Track:
