@@ -77,3 +77,37 @@ def test_one_device_cannot_take_every_websocket(server):
     finally:
         for ws in sockets:
             ws.close()
+
+
+def test_a_notice_for_a_screen_that_has_gone_is_not_queued(monkeypatch):
+    """A video job can outlive its screen (a tablet closed mid-measurement): its
+    "Cannot measure" was queued on the closed connection, and viser said so with a
+    UserWarning and a source line in the log. viser warns once per connection, so
+    the test counts what is queued, not the warnings."""
+    import threading
+
+    from viser_clients import connect_clients
+
+    from app.gui.main import build_app
+
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = build_app(srv, "default", start=False)
+    stop = threading.Event()
+    queued: list[str] = []
+    try:
+        ws = connect_clients(srv.get_port(), 1, stop)[0]
+        wait_for(lambda: srv.get_clients(), 20.0, "the screen")
+        client = next(iter(srv.get_clients().values()))
+        monkeypatch.setattr(client, "add_notification",
+                            lambda title, body, **kw: queued.append(title))
+        app.coaching.video.notify_client(client, "Still here", "the screen is open")
+        assert queued == ["Still here"]
+        ws.socket.shutdown(socket.SHUT_RDWR)  # gone without a goodbye
+        wait_for(lambda: not srv.get_clients(), 20.0, "the screen gone")
+        app.coaching.video.notify_client(client, "Cannot measure", "the ball was not found")
+        app.coaching.video.notify_client(None, "Saved", "to every screen left: none")
+    finally:
+        stop.set()
+        app.stop()
+        srv.stop()
+    assert queued == ["Still here"]

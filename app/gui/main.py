@@ -101,8 +101,11 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     worker = Worker(state, view, notify)
 
     def notify_client(client, title: str, body: str) -> None:
-        targets = [client] if client is not None else list(server.get_clients().values())
+        live = server.get_clients()
+        targets = [client] if client is not None else list(live.values())
         for c in targets:
+            if c.client_id not in live:  # gone (a long video job outlived its screen):
+                continue  # viser would warn, with a source line, in the server's log
             c.add_notification(title, body, auto_close_seconds=6.0, color="red")
 
     framing = Framing(server, state, scene)  # every screen's camera, framed for its canvas
