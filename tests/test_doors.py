@@ -352,3 +352,20 @@ def test_no_kick_is_lost_when_the_squad_file_is_replaced_under_the_app(tmp_path,
     want = (1 if how == "replaced" else 0) + 7 + 1
     assert sum(len(r.kicks) for r in restarted.sessions()) == want
     restarted.close()
+
+
+def test_atlas_out_refuses_a_device_and_a_folder_holding_a_pipe_in_one_line(tmp_path, capsys):
+    from app.cli import main
+
+    cli = ["atlas", "--player", "academy", "--region", "20,22,-1,1", "--spacing", "1",
+           "--workers", "0", "--out"]
+    folder = tmp_path / "atlas"
+    folder.mkdir()
+    os.mkfifo(folder / "spots.jsonl")
+    for out, words in ((folder, "its spots.jsonl is a pipe"), ("/dev/null", "/dev/null")):
+        code = main([*cli, str(out)])
+        err = capsys.readouterr().err
+        assert code == 2 and words in err and err.count("\n") == 1, err
+        assert "--out" in err  # the flag named, as the atlas's errors are
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    assert sorted(p.name for p in folder.iterdir()) == ["spots.jsonl"]
