@@ -175,11 +175,12 @@ class SquadDB:
             raise self._replaced_error()
 
     def _let_go(self) -> None:
-        """Close the connection to the orphaned file at once. Its -wal still sits
-        beside the path under the new file's name: any program opening the restored
-        file would read the old file's pages from it (the test saw the restored
-        backup's 1 kick read as 2). Closing checkpoints that -wal into the orphan and
-        removes it, so the restored file is read as it was restored."""
+        """Close the connection to the orphaned file at once, and remove its -wal
+        and -shm. They sit beside the path under the new file's names: any program
+        opening the restored file would read the old file's pages from that -wal (the
+        test saw the restored backup's 1 kick read as 2). Removed, the restored file
+        is read as it was restored; the orphan, which no name leads to, goes with the
+        last descriptor."""
         with contextlib.suppress(sqlite3.Error):
             self._conn.close()
         self._drop_copy()
@@ -204,11 +205,11 @@ class SquadDB:
 
     def reopen(self) -> None:
         """Open the file now at the path (a restored backup; a new squad database if
-        it was deleted), in place of the one open. The old connection is closed
-        first: its last changes go into the old file, and its -wal beside the path
-        (which belongs to the old file) is checkpointed and removed, so it is never
-        read as the new file's. A file that is refused leaves this closed (every
-        change is then refused as "closed", and kept by the caller)."""
+        it was deleted), in place of the one open. The old connection is let go
+        first (_let_go: its -wal and -shm removed), so they are never read as the new
+        file's. A file that is refused (not a squad database, read-only) raises its
+        ClubError and leaves this let go: every change is still refused as replaced,
+        and kept by the caller, until a reopen succeeds."""
         with self.lock:
             if not self._orphaned:
                 self._let_go()
