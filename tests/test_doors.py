@@ -369,3 +369,29 @@ def test_atlas_out_refuses_a_device_and_a_folder_holding_a_pipe_in_one_line(tmp_
         assert "--out" in err  # the flag named, as the atlas's errors are
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
     assert sorted(p.name for p in folder.iterdir()) == ["spots.jsonl"]
+
+
+def test_a_replaced_file_that_is_no_squad_database_is_not_opened_and_nothing_is_lost(tmp_path):
+    from physics.club.db import ClubError, SquadDB
+    from physics.club.faults import REPLACED
+
+    path = tmp_path / "squad.db"
+    db = SquadDB(path, create_folder=False)
+    db.add_kick(None, _kick())
+    db.backup(tmp_path / "good.db")
+    (tmp_path / "notes.txt").write_text("not a database\n")
+    os.replace(tmp_path / "notes.txt", path)
+    with pytest.raises(ClubError) as caught:
+        db.add_kick(None, _kick())
+    assert caught.value.kind == REPLACED
+    with pytest.raises(ClubError, match="not an SQLite file"):
+        db.reopen()
+    assert path.read_text() == "not a database\n"  # left as it is
+    with pytest.raises(ClubError) as again:  # still refused, still kept by the caller
+        db.add_kick(None, _kick())
+    assert again.value.kind == REPLACED and db.replaced
+    os.replace(tmp_path / "good.db", path)
+    db.reopen()
+    db.add_kick(None, _kick())
+    db.close()
+    assert _kicks_on_disk(path) == 2
