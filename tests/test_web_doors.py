@@ -111,3 +111,11 @@ def test_a_notice_for_a_screen_that_has_gone_is_not_queued(monkeypatch):
         app.stop()
         srv.stop()
     assert queued == ["Still here"]
+
+
+def test_a_device_has_one_spelling():
+    assert origin.normal_host("::ffff:127.0.0.1") == "127.0.0.1"  # a dual-stack socket's
+    assert origin.normal_host("::1") == "::1"
+    assert origin.normal_host("0:0:0:0:0:0:0:1") == "::1"
+    assert origin.normal_host("192.168.1.20") == "192.168.1.20"
+    assert origin.normal_host("not an address") == "not an address"

@@ -138,7 +138,18 @@ def remote_host(connection) -> str | None:
         peer = connection.remote_address
     except (AttributeError, OSError):
         return None
-    return str(peer[0]) if isinstance(peer, tuple) and peer else None
+    return normal_host(str(peer[0])) if isinstance(peer, tuple) and peer else None
+
+
+def normal_host(address: str) -> str:
+    """One spelling per device: an IPv4 address seen through a dual-stack socket
+    ('::ffff:127.0.0.1', a proxy's when bound to '::') as the IPv4 address itself."""
+    try:
+        ip = ipaddress.ip_address(address.split("%")[0])
+    except ValueError:
+        return address
+    mapped = getattr(ip, "ipv4_mapped", None)
+    return str(mapped) if mapped is not None else str(ip)
 
 
 def path_problem(connection, request):
@@ -204,7 +215,8 @@ def viser_server(host: str, port: int, extra_origins: Iterable[str] = (),
     if access is not None:
         access.port = policy.port
     policy.live = vi.live_connections(server)
-    policy.addresses = vi.live_addresses(server)
+    live_addresses = vi.live_addresses(server)
+    policy.addresses = lambda: [normal_host(a) for a in live_addresses()]
     loop = vi.event_loop(server)
     if loop is not None:  # accept() out of descriptors: one line a while, not a trace a second
         loop.call_soon_threadsafe(loop.set_exception_handler, policy.noise.exception_handler)
