@@ -171,3 +171,22 @@ def test_a_reading_is_plain_ascii_digits(text):
         assert len(s.kicks) == 1
     else:
         assert not s.kicks and len(s.errors) == 1
+
+
+UNITS = {"mph": 0.44704, "km/h": 1 / 3.6, "kph": 1 / 3.6, "m/s": 1.0, None: None}
+
+
+@given(header=st.sampled_from(list(UNITS)), row=st.sampled_from(list(UNITS)),
+       value=st.integers(20, 50))  # a kick in any of the units (50 m/s is 180 km/h)
+def test_ball_speed_is_read_in_the_one_unit_given_or_refused(header, row, value):
+    head = "Ball Speed" + (f" ({header})" if header else "")
+    units = f",[{row}],[deg],[deg],[rpm],[deg]\n" if row else ""
+    text = (f"Shot,{head},Launch Angle,Launch Direction,Spin Rate,Spin Axis\n" + units
+            + f"1,{value},16,0,600,0\n")
+    factors = {UNITS[u] for u in (header, row) if u is not None}
+    if len(factors) == 1:
+        s = read_csv(text)
+        assert s.kicks[0].terms.speed_mps == pytest.approx(value * factors.pop())
+    else:
+        with pytest.raises(SessionError, match="which is meant" if factors else "unit"):
+            read_csv(text)
