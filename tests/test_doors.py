@@ -336,6 +336,7 @@ def test_no_kick_is_lost_when_the_squad_file_is_replaced_under_the_app(tmp_path,
         assert all(s.startswith("Not saved: The squad file was replaced on disk; reopen it")
                    and "kept on screen" in s for s in said), said
         assert "7 change(s) not saved yet" in app.squad.unsaved_note.content
+        assert "Save again* opens the file now on disk" in app.squad.unsaved_note.content
         if how == "replaced":
             assert _kicks_on_disk(path) == 1  # the restored file, untouched
         else:

@@ -278,9 +278,11 @@ class SquadPanel:
     def _show_unsaved(self, error: ClubError | None) -> None:
         n = len(self._unsaved)
         why = f" ({error.reason})" if error is not None else ""
+        then = ("*Save again* opens the file now on disk and saves them there"
+                if error is not None and error.kind == REPLACED else
+                "saved with the next change or *Save again*")
         self.unsaved_note.content = "" if not n else (
-            f"**{n} change(s) not saved yet**{why}: kept here, and saved with the next "
-            "change or *Save again*.")
+            f"**{n} change(s) not saved yet**{why}: kept here, and {then}.")
 
     def kick_added(self, kick: MeasuredKick, client=None) -> None:
         player, name, scenario = self._context()
