@@ -131,7 +131,12 @@ def main() -> None:
     ap.add_argument("--figure", action="store_true", help="draw " + str(FIGURE))
     ap.add_argument("--quick", action="store_true",
                     help="a smoke run: four spots, a small grid (writes nothing)")
+    ap.add_argument("--profiles-only", action="store_true",
+                    help="steps 5-7 alone, on the shipped fit (with --write: the elite profile)")
     args = ap.parse_args()
+    if args.profiles_only:
+        profiles_only(args)
+        return
     t_all = time.perf_counter()
     shots = league_shots()
     rng = np.random.default_rng(args.seed)
@@ -282,7 +287,7 @@ def main() -> None:
         "copies": args.copies, "seed": args.seed,
         "scatter": {k: round(v, 5) for k, v in (
             ("speed_mps", league_scatter.speed_mps), ("launch_deg", league_scatter.launch_deg),
-            ("azimuth_deg", league_scatter.azimuth_deg), ("spin_rpm", 0.0),
+            ("azimuth_deg", league_scatter.azimuth_deg), ("spin_rpm", league_scatter.spin_rpm),
             ("tilt_deg", league_scatter.tilt_deg),
             ("spin_fraction", league_scatter.spin_fraction))},
         "wall": {"distance_m": wall.distance_m, "jump_m": wall.jump_m,
@@ -417,12 +422,13 @@ def write_players(league_scatter, specialist=None) -> None:
     def scatter(factor: float) -> dict:
         sc = league_scatter.scaled(factor)
         return {"speed_mps": round(sc.speed_mps, 3), "launch_deg": round(sc.launch_deg, 3),
-                "azimuth_deg": round(sc.azimuth_deg, 3), "spin_rpm": 0.0,
+                "azimuth_deg": round(sc.azimuth_deg, 3), "spin_rpm": round(sc.spin_rpm, 3),
                 "tilt_deg": round(sc.tilt_deg, 3), "spin_fraction": round(sc.spin_fraction, 4)}
 
     words = (f"{league_scatter.speed_mps:.2f} m/s of speed, {league_scatter.launch_deg:.2f} "
              f"degrees of elevation, {league_scatter.azimuth_deg:.2f} of direction and "
-             f"{100 * league_scatter.spin_fraction:.0f} % of the spin")
+             f"{league_scatter.spin_rpm:g} rpm plus {100 * league_scatter.spin_fraction:.0f} % "
+             "of the spin")
     league = {
         "name": "league",
         "description": (
@@ -460,6 +466,23 @@ def write_players(league_scatter, specialist=None) -> None:
             f"league taker's (95 % {specialist.interval[0]:.2f}-{specialist.interval[1]:.2f}; "
             "docs/realism.md).")
         path.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+
+
+def profiles_only(args: argparse.Namespace) -> None:
+    """Steps 5-7 on the shipped fit: the specialist (and, with --write, the elite
+    profile), the forgiving kicks and the league table."""
+    from physics.player import Scatter
+    from physics.realism import calibrate, league
+
+    shots = league_shots()
+    messi = shots.subset(np.array([t.startswith("Lionel") for t in shots.taker]))
+    league_scatter = Scatter(**league.load_fit()["scatter"])
+    cal = calibrate.calibrate(messi, "elite", n=args.copies, seed=args.seed)
+    print("5. the specialist:", json.dumps(cal.summary()))
+    if args.write:
+        write_players(league_scatter, cal)
+    forgiving_kicks()
+    league_table()
 
 
 def forgiving_kicks() -> None:

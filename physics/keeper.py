@@ -24,10 +24,13 @@ The model, in the goal's frame (x out of the goal, y along the line, z up):
   0 the path the ball would take without curve (its launch heading held; with no
   wind, drag and gravity do not turn the ball sideways), after Dessing & Craig
   (2010), whose keepers were biased towards the ball's initial heading.
-- The ball is saved when it would score and passes within reach (plus its
-  radius) at his plane x = depth or at the goal line, below the highest point
-  his hands reach (max_reach_height_m). `save_margin_m` is the signed distance
-  inside that region, for the smooth objective of the forgiving solver.
+- His margin is the signed distance of the ball (plus its radius) inside his
+  reach at his plane x = depth or at the goal line, below the highest point his
+  hands reach (max_reach_height_m). A ball that would score is saved with
+  probability (1 - fumble) Phi(margin / save_sigma_m) (`save_probability`; a
+  sigma of 0 is the hard edge: saved when the margin is positive). The league
+  keeper's sigma and fumble are fitted to where real saves and goals crossed
+  the line (docs/realism.md).
 
 This layer works after the flight kernels (it reads where and when each flight
 crossed the line, and its velocity there), so a scenario without a keeper flies

@@ -17,8 +17,10 @@ azimuth, spin, tilt):
   copies scoring gains).
 
 Against a keeper, a copy that would score counts sigmoid(m_i / delta) times
-(1 - sigmoid(k_i / delta)), k_i its margin inside his reach (physics/keeper.py):
-the kick is pushed away from where he can get to.
+(1 - P(save | k_i)), k_i its margin inside his reach and P(save | k) his
+profile's save probability (physics/keeper.py: (1 - fumble) Phi(k / sigma), or
+sigmoid(k / delta) for a hard-edged keeper): the kick is pushed away from where
+he can get to.
 
 `ForgivingSearch`, CMA-ES (physics/solvers/cmaes.py) on the unit cube of the
 player's ranges, starts from the needle solution; the pipeline
