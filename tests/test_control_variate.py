@@ -18,7 +18,7 @@ from physics.player import load_player
 from physics.scenario import load
 from physics.solvers import solve
 
-DEFAULT = load("default")
+DEFAULT = load("four-man")
 ACADEMY = load_player("academy")
 REFERENCE_COPIES = 8_000
 
@@ -30,7 +30,7 @@ def situations():
     academy player's needle kick; the reference 12,000 plain copies."""
     out = []
     for name, s in (
-        ("default", DEFAULT),
+        ("four-man", DEFAULT),
         ("wind", DEFAULT.replace(wind_mps=(0.0, 3.0, 0.0))),
         ("no keeper", DEFAULT.replace(keeper=None)),
         ("no wall", DEFAULT.replace(wall=None)),
@@ -56,7 +56,17 @@ def test_the_estimate_agrees_with_plain_monte_carlo_within_its_interval(situatio
 
 
 def test_its_interval_covers_and_is_narrower_than_plain_at_the_same_flights(situations):
-    _, s, kick, ref = situations[0]
+    # Against a hard-edged keeper (the elite profile: saved when his margin is
+    # positive), the edge the surrogate models. The fitted league keeper's save is a
+    # probability of his margin, which the plain estimate already averages and the
+    # surrogate does not model, so there the opt-in estimator gains less.
+    import dataclasses
+
+    from physics.keeper import load_profile
+
+    _, s, kick, _ = situations[0]
+    s = s.replace(keeper=dataclasses.replace(s.keeper, profile=load_profile("elite")))
+    ref = evaluate(s, kick, ACADEMY.scatter, REFERENCE_COPIES, seed=99, estimator="plain")
     covered, cv_half, plain_half = 0, [], []
     seeds = range(12)
     for seed in seeds:
@@ -127,12 +137,13 @@ def test_the_wall_top_is_the_kernels(t):
 
 
 def test_the_forgiving_kick_beats_the_needle_and_a_reference_from_the_old_search():
-    """Default scenario, academy, seed 0: the search (40 generations, 200 draws) finds
-    a kick scoring 39.0 % on 20,000 plain copies; it must score clearly more than the
-    needle kick and at least 34 % here (6,000 copies: a standard error of 0.6 points)."""
+    """The four-man scenario, academy, seed 0: the search finds a kick scoring 18.6 % on
+    20,000 plain copies against the fitted league keeper (the needle kick 7.9 %; measured
+    2026-12-22 on the issue-28 fit); it must score clearly more than the needle kick and at
+    least 16 % here (6,000 copies: a standard error of 0.5 points)."""
     s = ACADEMY.for_scenario(DEFAULT)
     r = solve(s, "default", seed=0, objective="forgiving", player=ACADEMY)
     forgiving = evaluate(s, r.kick, ACADEMY.scatter, 6000, seed=7, estimator="plain").p_goal
     needle = evaluate(s, r.needle, ACADEMY.scatter, 6000, seed=7, estimator="plain").p_goal
-    assert forgiving > needle + 0.1
-    assert forgiving >= 0.34
+    assert forgiving > needle + 0.07
+    assert forgiving >= 0.16

@@ -116,9 +116,10 @@ def test_a_slider_value_out_of_range_says_the_limit_below_it(app, screen):
     screen.set(c.wall_distance, 1.0)
     note = app.controls.notes[c.wall_distance._impl.uuid].note
     wait_for(lambda: note.visible, what="the wall's note")
-    assert note.content == "**Wall distance**: 1 m is below the least, 3 m; using 9.15 m."
+    # The default's wall (the league set piece) stands 9.54 m from the ball.
+    assert note.content == "**Wall distance**: 1 m is below the least, 3 m; using 9.55 m."
     assert app.state.wall_layout.distance_m == layout_before
-    assert c.wall_distance.value == pytest.approx(9.15)  # shown as used, not 9.14
+    assert c.wall_distance.value == pytest.approx(9.55)  # shown as used
     screen.set(c.wall_height, 13.0)  # "1e3" as the number box sends it
     hnote = app.controls.notes[c.wall_height._impl.uuid].note
     wait_for(lambda: hnote.visible)

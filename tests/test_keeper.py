@@ -21,7 +21,7 @@ from physics.player import load_player
 from physics.scenario import ScenarioError, from_dict, load
 from physics.solvers import solve
 
-DEFAULT = load("default")
+DEFAULT = load("four-man")
 ELITE = K.load_profile("elite")
 
 

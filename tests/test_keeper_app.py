@@ -129,7 +129,7 @@ def test_the_wall_is_its_players_to_scale_and_keeps_them_when_moved(app):
     yaw = 2 * math.atan2(fig.wall_root.wxyz[3], fig.wall_root.wxyz[0])
     assert yaw == pytest.approx(w.normal_rad(app.state.scenario.ball_position_m[:2]))
     # Moving the wall with the Target & wall sliders keeps its players and its jump.
-    app.controls.c.wall_distance.value = 10.0
+    app.controls.c.wall_distance.value = 11.0  # the default's wall stands 9.54 m away
     wait_for(lambda: abs(app.state.scenario.wall.center_xy[0] - w.center_xy[0]) > 0.5)
     assert app.state.scenario.wall.players == 5 and app.state.scenario.wall.jump_m == 0.4
     app.controls.c.wall_distance.value = 9.15

@@ -21,7 +21,7 @@ from physics.solvers import solve
 
 @pytest.fixture(scope="module")
 def s():
-    return load("default")
+    return load("four-man")
 
 
 @pytest.fixture(scope="module")
@@ -209,7 +209,7 @@ def test_the_signed_sliders_are_said_in_words():
     from app.gui.card import aim_point_words
     from physics.scenario import load
 
-    s = load("default")  # target y = -2.9 (the kicker's left), wall centre y = -0.42
+    s = load("four-man")  # target y = -2.9 (the kicker's left), wall centre y = -0.42
     words = aim_point_words(s)
     assert "2.90 m left of the middle, 2.00 m up" in words and "(top-left corner)" in words
     assert "the wall 0.42 m to the left of the line to goal" in words

@@ -12,7 +12,7 @@ from physics.player import PlayerError, Scatter, from_dict, load_player, shipped
 from physics.scenario import load
 from physics.solvers import solve
 
-DEFAULT = load("default")
+DEFAULT = load("four-man")
 
 
 def normal_cdf(x: float) -> float:
@@ -55,9 +55,12 @@ def test_a_report_is_repeatable_and_adds_up():
     assert not np.array_equal(a.crossings_m, c.crossings_m)
     assert sum(a.shares.values()) == pytest.approx(1.0)
     assert set(a.shares) == set(CATEGORIES)
-    # Without scatter every copy is the kick itself: a sure goal.
+    # Without scatter every copy is the kick itself, a ball that would score: P(goal)
+    # is one less the keeper's chance of saving it (his save is a probability of his
+    # margin), and this kick beats him by a distance.
     exact = evaluate(DEFAULT, kick, Scatter(), n=50, seed=0)
-    assert exact.p_goal == 1.0
+    assert exact.shares["goal"] + exact.shares["saved"] == pytest.approx(1.0)
+    assert exact.p_goal > 0.99
     # The ellipse holds about 95 % of the crossing points.
     e = a.ellipse
     pts = a.crossings_m - np.array(e.center_m)

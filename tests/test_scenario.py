@@ -26,10 +26,22 @@ def test_shipped_scenarios_load():
     default = load("default")
     assert default.contact == "sphere"
     assert default.ball_position_m[2] == default.ball_radius_m
-    # The wall stands 9.15 m from the ball.
-    bx, by, _ = default.ball_position_m
-    cx, cy = default.wall.center_xy
+    # The old default's four-man wall stands 9.15 m from the ball.
+    four = load("four-man")
+    bx, by, _ = four.ball_position_m
+    cx, cy = four.wall.center_xy
     assert ((bx - cx) ** 2 + (by - cy) ** 2) ** 0.5 == pytest.approx(9.15, abs=0.01)
+    assert four.wall.players == 4
+    # The default is the league set piece: six men, none of them nearer than the law's
+    # 9.15 m, the keeper the fitted league one (docs/realism.md).
+    assert default.wall.players == 6 and default.keeper.profile.name == "league"
+    assert default.ball_position_m[:2] == (22.0, 0.0)
+    w = default.wall
+    import math
+
+    ux, uy = math.cos(w.normal_rad((22.0, 0.0))), math.sin(w.normal_rad((22.0, 0.0)))
+    face = abs((22.0 - w.center_xy[0]) * ux + (0.0 - w.center_xy[1]) * uy)
+    assert face >= 9.15
 
 
 def mutate(path, value):
@@ -72,7 +84,7 @@ def test_bad_scenarios_name_the_field(path, value, words):
 
 
 def test_unknown_name_lists_the_shipped_ones(tmp_path):
-    with pytest.raises(ScenarioError, match="shipped: default, paper"):
+    with pytest.raises(ScenarioError, match="shipped: default, four-man, paper"):
         load("nowhere")
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")

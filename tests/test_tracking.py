@@ -20,7 +20,7 @@ from physics.solvers import solve
 
 @pytest.fixture(scope="module")
 def curler():
-    s = load("default").replace(keeper=None)
+    s = load("four-man").replace(keeper=None)
     r = solve(s, seed=0)
     return s, r.kick, simulate(s, r.kick)
 
@@ -62,7 +62,7 @@ def test_a_shot_at_the_keeper_is_saved_and_the_top_corner_beats_him(curler):
 def test_reading_the_curve_gets_him_nearer_a_curler_than_its_heading(n2, n3, spin):
     # Dessing & Craig (2010): steering by the current heading is fooled by the
     # bend. Launched at the middle, curling right into the keeper's far corner.
-    s = load("default").replace(keeper=None, wall=None)
+    s = load("four-man").replace(keeper=None, wall=None)
     kick = Kick.from_genes([26.0, -1.0, n2, n3, spin, 0.0, 0.0, -1.0])
     flight = simulate(s, kick)
     assert flight.outcome == "goal" and flight.end_m[1] > 2.0
@@ -80,7 +80,7 @@ def test_a_slow_ball_that_kicks_back_off_the_grass_is_still_his():
     # A lob from 24 m lands 3.5 m to his left, skids off the grass to his right and
     # rolls in by the middle 3.4 s after the strike: he ran left first, but his
     # steps and dive limit how far he gets from his set-up, not how far he has run.
-    s = load("default").replace(wall=None, ball_position_m=(24.0, 0.0, 0.11))
+    s = load("four-man").replace(wall=None, ball_position_m=(24.0, 0.0, 0.11))
     v0 = np.array([-11.0, 2.2, 8.8])
     genes = np.array([[np.linalg.norm(v0), *(v0 / np.linalg.norm(v0)), 0.0, 0.0, 0.0, 1.0]])
     bounce = {"mask": np.array([True]), "t_s": np.array([1.77]),
@@ -106,7 +106,7 @@ def test_against_a_kick_without_spin_a_later_onset_never_helps(onset, later, aim
     # Without spin the heading he steers by is right from the strike, so waiting
     # only costs him time. (Against a curler it can help: an early start follows
     # the heading the bend will betray, Dessing & Craig 2010.)
-    s = load("default").replace(keeper=None, wall=None)
+    s = load("four-man").replace(keeper=None, wall=None)
     kick = Kick.from_genes([27.0, -1.0, aim / 22.0, 0.09, 0.0, 0.0, 0.0, 1.0])
     a = keeper_against(s, kick, reaction_s=onset).margin_m[0]
     b = keeper_against(s, kick, reaction_s=min(onset + later, 1.0)).margin_m[0]

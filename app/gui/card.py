@@ -89,7 +89,7 @@ def outcome_words(s: Scenario, flight: Flight) -> str:
             return "hits the frame"
     if o == "net":
         return "into the side netting"
-    if o == "ground":
+    if o in ("ground", "short"):
         x_end = float(flight.end_m[0])
         if x_end > 0:
             return f"short: lands {x_end:.1f} m out"

@@ -116,6 +116,11 @@ def famous_bounds(s: Scenario, fk: FamousKick) -> np.ndarray:
         b[7] = (0.3, 1.0)
     elif fk.curl == "right":
         b[7] = (-1.0, -0.3)
+    if fk.curl in ("left", "right") and fk.spin_rpm is None:
+        # A kick published as curling is not a knuckle ball: its solved spin stays
+        # above the knuckle range, whatever the wall (a six-man wall jumping 35 cm
+        # let the solver find a 140 rpm kick to Roberto Carlos's spot).
+        b[4] = (max(b[4][0], 2.0 * KNUCKLE_MAX_RPM * RPM_TO_RAD_S), b[4][1])
     return b
 
 

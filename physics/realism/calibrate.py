@@ -1,10 +1,11 @@
 """One taker's profile from his own history of shots: outcomes and end points,
 no launch monitor. The league keeper, wall and intentions are held; his scatter
 is fitted as one factor on the league taker's (physics/realism/league.py), by
-maximum likelihood over a fine grid of factors: the grid is flown once under a
-wide proposal and every factor is an importance reweighting of the same copies
-(physics/realism/population.py), so the profile likelihood is smooth and its
-95 % interval is read where it falls 1.92 below the top."""
+maximum likelihood over a fine grid of factors: the grid is flown under a few
+proposals (PROPOSAL_FACTORS) and every factor is an importance reweighting of
+the narrowest proposal at least as wide (physics/realism/population.py), so the
+profile likelihood is smooth between them and its 95 % interval is read where it
+falls 1.92 below the top."""
 
 from __future__ import annotations
 
@@ -21,8 +22,11 @@ from physics.realism.data import CLASSES, GOAL, Shots
 
 MIN_SHOTS = 10
 FACTORS = tuple(float(v) for v in np.round(np.arange(0.5, 1.801, 0.05), 3))
-# The proposal: the league taker's scatter this much wider, wider than any factor.
-PROPOSAL_FACTOR = 2.0
+# The proposals: the grid is flown at these multiples of the league taker's scatter,
+# and each factor is reweighted from the narrowest proposal at least as wide, so no
+# weight comes from a proposal more than 1.4 times as wide (few copies stay usable:
+# a single proposal twice as wide left a 50-copy fit to a handful of copies).
+PROPOSAL_FACTORS = (0.7, 1.0, 1.4, 1.9)
 
 
 @dataclass(frozen=True)
@@ -70,16 +74,19 @@ def calibrate(shots: Shots, name: str, n: int = 1000, seed: int = 0,
     g = league.grid(fit_json)
     keeper = league.league_keeper(fit_json).profile
     base = league.scaled(1.0, fit_json)
-    flown = P.fly_grid(g, base.scaled(PROPOSAL_FACTOR), n, seed)
-    margins = P.margins(g, flown, keeper)
+    flights = {f: P.fly_grid(g, base.scaled(f), n, seed + i)
+               for i, f in enumerate(PROPOSAL_FACTORS)}
+    margins = {f: P.margins(g, fl, keeper) for f, fl in flights.items()}
     zones = P.spot_zones(g)
     pi = league.choice(fit_json)
     w, idx = P.interpolation(g, shots.distance_m, shots.lateral_m)
     mask = P.shot_mask(shots)
     profile_ll = []
     for i, factor in enumerate(FACTORS):
+        wide = min(f for f in PROPOSAL_FACTORS if f >= factor - 1e-9)
+        flown = flights[wide]
         weights = P.importance_weights(flown, base.scaled(factor))
-        spot = P.mix(P.fine_probs(flown, margins, keeper, weights), pi, zones)
+        spot = P.mix(P.fine_probs(flown, margins[wide], keeper, weights), pi, zones)
         p = P.shot_probs(spot, w, idx)
         profile_ll.append(float(np.sum(P.masked_log_likelihood(p, mask))))
         if progress is not None:
