@@ -1,5 +1,6 @@
-"""Test-wide settings: the squad database of every app, CLI and server a test starts
-lives in a temporary folder, never in the user's data folder (docs/squad.md)."""
+"""Test-wide settings: the squad database and the opening kicks' cache
+(app/gui/opening.py) of every app, CLI and server a test starts live in a temporary
+folder, never in the user's data and cache folders (docs/squad.md, docs/app.md)."""
 
 import atexit
 import os
@@ -10,6 +11,7 @@ import pytest
 
 _DATA_DIR = tempfile.mkdtemp(prefix="freekick-tests-")
 os.environ["FREEKICK_DATA"] = os.path.join(_DATA_DIR, "squad.db")
+os.environ["FREEKICK_CACHE"] = os.path.join(_DATA_DIR, "cache")
 atexit.register(shutil.rmtree, _DATA_DIR, ignore_errors=True)
 
 

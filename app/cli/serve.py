@@ -118,9 +118,16 @@ def resolve_host(host: str) -> tuple[int, tuple]:
 
 def check_port(host: str, port: int) -> None:
     """viser silently moves to the next free port; we would rather say so. A host
-    that is not this computer's, or a port that needs root, is said as such."""
+    that is not this computer's, or a port that needs root, is said as such.
+
+    SO_REUSEADDR, as the server itself binds (asyncio's create_server sets it on
+    POSIX): a port whose last connections wait in TIME_WAIT after a Ctrl-C with a
+    browser open is free to serve on at once (it was refused for about a minute);
+    one that something listens on still fails, with its one line."""
     family, address = resolve_host(host)
     with socket.socket(family, socket.SOCK_STREAM) as sock:
+        if os.name == "posix":  # on Windows it would let two servers share the port
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             sock.bind((address[0], port, *address[2:]))
         except OSError as exc:
@@ -196,15 +203,20 @@ def serve(scenario_name: str, host: str, port: int, access_code: str | None = No
         server.stop()
         squad.close()
         raise UsageError(f"port {port} is taken; pick another with --port")
-    print("freekick: warming up the solver...", file=sys.stderr)
     shown = url_host(host)
     if host in ("0.0.0.0", "::", ""):
         shown = lan_address() or url_host(socket.gethostname())
     join = access.join_url(shown) if access is not None else f"http://{shown}:{port}"
-    app = build_app(server, scenario_name, squad=squad, join_url=join if access else None)
+    # Returns at once: the opening kick is drawn from its record while the kernels
+    # compile in a child process (app/gui/warmup.py), so the page is live meanwhile.
+    app = build_app(server, scenario_name, squad=squad, join_url=join if access else None,
+                    wait=False, warm_in_child=True)
     if demo:
         app.controls.on_demo(None)  # as if Demo were pressed: every screen sees it
     print(f"freekick: open {join} (Ctrl-C stops)", flush=True)
+    if not app.worker.ready.is_set():
+        print("freekick: getting the solver ready in the background (about 30 s on first "
+              "start; the page shows the solved kick meanwhile)", file=sys.stderr, flush=True)
     print(f"freekick: squad database {squad.path}" + (
         " (read-only: the Squad panel shows it; nothing new is saved)" if squad.read_only
         else ""), flush=True)

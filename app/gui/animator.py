@@ -151,6 +151,10 @@ class Animator(threading.Thread):
         # Called after each frame with (position, velocity, scenario): the follow camera.
         self.on_frame: list = []
         self._turns: tuple[object, np.ndarray] | None = None  # (flight, turned(flight))
+        # Set once the kernels are ready (the worker's `ready`): the keeper's judgement
+        # and the wall's jump are kernels, which must not compile in this process while
+        # the warm-up child does. Until then the shown kick is drawn, the ball at rest.
+        self.kernels: threading.Event | None = None
 
     def stop(self) -> None:
         """Stop, and wait for the frame in flight, so that nothing is sent to a
@@ -165,6 +169,8 @@ class Animator(threading.Thread):
         while not self._halt.wait(FRAME_S):
             now = time.perf_counter()
             dt, last = now - last, now
+            if self.kernels is not None and not self.kernels.is_set():
+                continue
             with self.state.lock:
                 flight = self.state.display
                 playing = self.state.playing

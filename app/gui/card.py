@@ -190,7 +190,9 @@ def league_reference(s: Scenario | None) -> str:
 
 
 def p_goal_words(robustness, player, needle=None, forgiving: bool = False,
-                 s: Scenario | None = None) -> str:
+                 s: Scenario | None = None, default: bool = False) -> str:
+    """default: no player is picked and `player` is the default taker, said so (the
+    chance of scoring is on the first screen, before anyone picks a player)."""
     if robustness is None or player is None:
         return ""
     shares = robustness.shares
@@ -199,7 +201,10 @@ def p_goal_words(robustness, player, needle=None, forgiving: bool = False,
     how = {"saved": "saved", "wall": "the wall", "over": "over", "wide": "wide",
            "frame": "woodwork", "short": "short"}
     tail = ", ".join(f"{how.get(k, k)} {100 * v:.0f} %" for v, k in misses)
-    text = f"**P(goal) {100 * robustness.p_goal:.0f} %** for {escape(player.name)}"
+    who = escape(player.name)
+    if default:
+        who = f"a {who} taker (no player picked)"
+    text = f"**P(goal) {100 * robustness.p_goal:.0f} %** for {who}"
     text += f" (misses: {tail})" if tail else ""
     ref = league_reference(s)
     return text + (f", {ref}." if ref else "")
@@ -229,7 +234,7 @@ def forgiving_words(s: Scenario, flight: Flight, robustness, needle) -> str:
 
 
 def card(s: Scenario, flight: Flight, *, robustness=None, player=None, needle=None,
-         objective: str = "needle") -> Card:
+         objective: str = "needle", default_player: bool = False) -> Card:
     terms = to_launch_terms(flight.kick, s.ball_position_m, s.target_m)
     words = kick_words(s, flight)
     kind = words.kind + (f", {words.curl}" if words.curl else "")
@@ -242,7 +247,7 @@ def card(s: Scenario, flight: Flight, *, robustness=None, player=None, needle=No
     forgiving = objective == "forgiving"
     why = forgiving_words(s, flight, robustness, needle) if forgiving else ""
     return Card(outcome_words(s, flight), lines,
-                p_goal_words(robustness, player, needle, forgiving, s), why)
+                p_goal_words(robustness, player, needle, forgiving, s, default_player), why)
 
 
 def card_markdown(c: Card, state: str = "final", source: str = "") -> str:

@@ -7,8 +7,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import viser
 
+from app.gui import opening
 from app.gui.animator import Animator
 from app.gui.framing import DEFAULT_PRESET, PRESETS, Framing, camera_pose
 from app.gui.panels.air import AirPanel
@@ -25,7 +27,9 @@ from app.web import viser_internals as vi
 from app.web.guard import GuiGuard
 from app.web.rate import SOLVE, RateLimit
 from app.web.roles import Roles
+from physics.player import load_player
 from physics.scenario import load
+from physics.solvers import Result
 
 # The start-up solve takes 1-3 s once the kernels are compiled; past this the app
 # serves anyway and the solve lands when it lands.
@@ -69,16 +73,23 @@ class App:
 
 def build_app(server: viser.ViserServer, scenario_name: str = "default",
               scenarios_dir: Path | None = Path("scenarios"), start: bool = True,
-              squad=None, join_url: str | None = None, solve_at_start: bool = True) -> App:
+              squad=None, join_url: str | None = None, solve_at_start: bool = True,
+              wait: bool = True, warm_in_child: bool = False) -> App:
     """squad: a physics.club.db.SquadDB the app saves into (none: nothing is kept);
     join_url: the address with the access code, shown as a QR code; solve_at_start:
     solve the opening situation once warmed up (with start), so that the first screen
-    opens on a solved kick and its card, not on an empty scene."""
+    opens on a solved kick and its card, not on an empty scene.
+
+    The opening situation's solved kick (shipped, or cached by the last run:
+    app/gui/opening.py) is drawn at once, before any kernel is ready. wait: return once
+    the kernels are ready and the opening solve is done (the tests); `freekick serve`
+    returns at once, with the kernels compiling in a child process (warm_in_child)."""
     scenario = load(scenario_name)
     state = AppState(scenario=scenario, scenario_name=scenario.name,
                      wall_layout=WallLayout.from_scenario(scenario),
                      wall_thickness_m=scenario.wall.thickness_m if scenario.wall else 0.4,
-                     generations=scenario.ga.generations)
+                     generations=scenario.ga.generations,
+                     default_taker=load_player(opening.DEFAULT_TAKER))
     server.gui.configure_theme(control_width="large", show_share_button=False)
     scene = Scene.build(server, scenario)
     gui = server.gui
@@ -135,6 +146,7 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
                  comparison_note=air.c.comparison, session_note=coaching.c.note,
                  atlas_panel=atlas_panel, follow_ball=after_move)
     animator = Animator(state, scene)
+    animator.kernels = worker.ready  # the keeper's judgement is a kernel: not before
     animator.on_frame.append(framing.follow)  # the follow camera rides with the ball
     animator.note = keeper.c.shot
     squad_panel = None
@@ -151,7 +163,12 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
             notify_client(event.client, "Too many solves",
                           "This screen asked for several solves in a few seconds; wait a moment.")
         elif not worker.ready.is_set():
-            notify_client(event.client, "Warming up", "The solver is starting; try again.")
+            # Queued: the worker solves once its kernels are ready, and says so meanwhile.
+            if worker.request_solve():
+                worker.say_warming(time.monotonic() - worker.warm_started)
+            else:
+                notify_client(event.client, "Solve queued",
+                              "The solver is getting ready; the solve starts then.")
         elif not worker.request_solve():
             notify_client(event.client, "Already solving",
                           "A solve is running (perhaps from another screen); wait or press Stop.")
@@ -197,14 +214,17 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
         if not server.get_clients():
             worker.request_cancel()
 
+    shown = show_opening(state, view, worker, scenario_name)
     if start:
+        worker.warm_in_child = warm_in_child
         worker.start()
         animator.start()
-        worker.ready.wait()
-        status.content = "Ready."
-        if solve_at_start and worker.request_solve():
-            # Returned (and the server's address printed) once the kick is there; a
-            # screen that opens sooner sees the solve stream in, as any screen does.
+        if shown:
+            worker.signal("opening")  # flown again once the kernels are ready
+        elif solve_at_start:
+            worker.request_solve()  # queued behind the warm-up; streams in when it runs
+        if wait:
+            worker.ready.wait()
             deadline = time.monotonic() + START_SOLVE_WAIT_S
             while time.monotonic() < deadline:
                 with state.lock:
@@ -212,3 +232,29 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
                         break
                 time.sleep(0.05)
     return app
+
+
+def show_opening(state: AppState, view: View, worker: Worker, scenario_name: str) -> bool:
+    """Draw the opening situation's solved kick from its record (no kernel needed),
+    with the default taker's chance; whether there was one for this situation."""
+    s = state.scenario
+    taker = state.default_taker
+    worker.opening_key = opening.situation_key(s, taker, state.generations)
+    worker.opening_version = state.version
+    found = opening.find(s, scenario_name, taker, state.generations)
+    if found is None:
+        return False
+    f = found.flight
+    result = Result(kick=f.kick, cost=f.cost, outcome=f.outcome, flight=f,
+                    evaluations=found.evaluations, generations=found.generations,
+                    seconds=found.seconds, stop_reasons={}, history_best=np.zeros(0),
+                    history_mean=np.zeros(0))
+    with state.lock:
+        state.best = f
+        state.robustness = found.robustness
+    worker.opening = found
+    view.show_result(s, result, [], opening.METHOD)
+    if found.robustness is not None:
+        view.show_robustness(found.robustness, None, taker, default=True)
+    state.show(f)
+    return True

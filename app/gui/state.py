@@ -100,6 +100,9 @@ class AppState:
     display_serial: int = 0
     compare_models: bool = False  # overlay the shown kick flown with the other model
     player: PlayerProfile | None = None  # its limits become the search ranges
+    # Whose chance of scoring the card shows while no player is picked (the league's
+    # taker, app/gui/opening.py): it does not bound the search, `player` does.
+    default_taker: PlayerProfile | None = None
     objective: str = "needle"  # or "forgiving": the most likely to score for the player
     robustness: Robustness | None = None  # of the best kick, under the player's scatter
     needle_robustness: Robustness | None = None  # a forgiving solve's needle, same draws

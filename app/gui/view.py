@@ -291,9 +291,14 @@ class View:
                 strike["left_cm"] / 100, strike["up_cm"] / 100, s.ball_radius_m)
             self.panels.picture.visible = True
 
-    def show_robustness(self, r, needle, player) -> None:
+    def say_status(self, text: str) -> None:
+        """The line under Solve (the warm-up's progress, Ready)."""
+        self.panels.status.content = text
+
+    def show_robustness(self, r, needle, player, default: bool = False) -> None:
         """P(goal) under the player's scatter (on the card), how the misses go, and the
-        crossing cloud on the goal mouth."""
+        crossing cloud on the goal mouth. default: `player` is the default taker (none
+        is picked), and the card says so."""
         with self.server.atomic():
             if r is None:
                 self.scene.show_robustness(None, None, None)
@@ -304,8 +309,10 @@ class View:
             lo, hi = r.ci95
             s = r.shares
             share = {k: round(100 * v) for k, v in s.items()}
+            who = (f"a {rc.escape(player.name)} taker (no player picked: Ball & scenario > "
+                   "Player)" if default else rc.escape(player.name))
             lines = [
-                f"**Out of 100 tries like this by {rc.escape(player.name)}: {share['goal']} "
+                f"**Out of 100 tries like this by {who}: {share['goal']} "
                 f"score**, {share['saved']} saved by the keeper, {share['wall']} hit the wall, "
                 f"{share['over']} go over, {share['wide']} go wide, {share['frame']} hit the "
                 f"woodwork, {share['short']} fall short.",
@@ -328,7 +335,7 @@ class View:
             if self._card is not None and self.card_state == "final":
                 self.keep_card(self._scenario, self.last_flight, self._card_source,
                                **{**self._card_args, "robustness": r, "needle": needle,
-                                  "player": player})
+                                  "player": player, "default_player": default})
                 self.render_card("final")
             outline = r.ellipse.outline() if r.ellipse is not None else None
             self.scene.show_robustness(r.crossings_m, r.crossing_categories, outline)

@@ -55,6 +55,15 @@ class Worker(threading.Thread):
         self.demo_shown = threading.Event()  # set when that item is on screen
         self._demo_solve = False  # the solve running is the demo's (not saved)
         self._video_job: Callable[[], None] | None = None  # app/gui/panels/video.py's next job
+        # Compile the kernels in a child process (app/gui/warmup.py) so that the server
+        # stays free to draw meanwhile; `freekick serve` sets it, in-process tests need not.
+        self.warm_in_child = False
+        self.warm_started = 0.0  # time.monotonic() when the warm-up began
+        # The opening situation (app/gui/opening.py): its key and version, and the
+        # record drawn for it before the kernels were ready (None: it is solved).
+        self.opening_key: str | None = None
+        self.opening_version = -1
+        self.opening = None
 
     # -- called from any thread
     def signal(self, what: str) -> None:
@@ -130,8 +139,17 @@ class Worker(threading.Thread):
 
     # -- the worker thread
     def run(self) -> None:
-        self.warm_up()
+        self.warm_started = time.monotonic()
+        self.say_warming(0.0)
+        if self.warm_in_child:
+            from app.gui.warmup import warm_in_child
+
+            warm_in_child(self.say_warming, stopped=lambda: self._stopped)
+        self.warm_up()  # after the child: loads the compiled kernels in a second or two
         self.ready.set()
+        with self.state.lock:
+            queued = self.state.solving
+        self.view.say_status("Solving..." if queued else "Ready.")
         while True:
             with self._cond:
                 while not self._flags and not self._stopped:
@@ -148,7 +166,7 @@ class Worker(threading.Thread):
             if not flags:  # quiet long enough: solve the moved situation (outside the
                 self._resolve_if_due()  # condition: request_solve takes the state's lock)
                 continue
-            for what in ("scenario", "manual", "compare", "session", "robustness",
+            for what in ("opening", "scenario", "manual", "compare", "session", "robustness",
                          "calibrate_ball", "video", "solve", "atlas_pick", "atlas", "demo"):
                 if what in flags:
                     try:
@@ -159,12 +177,62 @@ class Worker(threading.Thread):
                         self.finish_solve()
             self._resolve_if_due()
 
+    def say_warming(self, elapsed_s: float) -> None:
+        """The panel's words while the kernels compile, with a Solve queued meanwhile."""
+        from app.gui.warmup import FIRST_START_WORDS
+
+        with self.state.lock:
+            queued = self.state.solving
+        so_far = f" ({elapsed_s:.0f} s so far)" if elapsed_s >= 1 else ""
+        text = f"Getting the solver ready: {FIRST_START_WORDS}{so_far}."
+        if queued:
+            text += " **Solve is queued**: it starts as soon as the solver is ready."
+        elif self.opening is not None:
+            text += " The kick shown is this situation's solved kick."
+        self.view.say_status(text)
+
     def warm_up(self) -> None:
         """Compile (or load from numba's cache) every kernel before a user waits."""
-        s = self.state.scenario
-        for method in ("default", "paper"):
-            solve(s, method, seed=0, generations=3)
-        simulate(s, solve(s, "default", seed=0, generations=2).kick)
+        from app.gui.warmup import warm_kernels
+
+        warm_kernels(self.state.scenario)
+
+    def do_opening(self) -> None:
+        """The kick drawn at start (app/gui/opening.py), flown again now that the kernels
+        are ready: the same flight keeps it (its chance measured again), another one
+        (the physics changed since it was made) is replaced by a solve."""
+        from app.gui.opening import same_flight
+
+        opening = self.opening
+        with self.state.lock:
+            s = self.state.scenario
+            current = self.state.version == self.opening_version
+        if opening is None or not current:
+            return
+        if not same_flight(simulate(s, opening.flight.kick), opening.flight):
+            print("freekick: the opening kick no longer flies as recorded; solving it",
+                  flush=True)
+            self.request_solve()
+            return
+        self.do_robustness()
+
+    def cache_opening(self, s, result, version: int) -> None:
+        """The opening situation solved with the app's first settings: kept as the next
+        start's opening kick (app/gui/opening.py)."""
+        from app.gui.opening import METHOD, SEED, Opening, save_cache
+
+        with self.state.lock:
+            plain = (self.opening_key is not None and version == self.opening_version
+                     and self.state.version == version and self.state.player is None
+                     and self.state.objective == "needle" and self.state.method == METHOD
+                     and self.state.seed == SEED and self.state.ranges == "scenario"
+                     and self.state.generations == s.ga.generations)
+            r = self.state.robustness
+        if not plain or "cancelled" in result.stop_reasons or self._demo_solve:
+            return
+        save_cache(Opening(key=self.opening_key, flight=result.flight, robustness=r,
+                           seconds=result.seconds, evaluations=result.evaluations,
+                           generations=result.generations, source="cache"))
 
     def do_scenario(self) -> None:
         with self.state.lock:
@@ -178,7 +246,8 @@ class Worker(threading.Thread):
         """The best kick's chance of scoring under the picked player's scatter."""
         with self.state.lock:
             s = self.state.solve_scenario()
-            player = self.state.player
+            # No player picked: the default taker (the league's), named as such.
+            player = self.state.player or self.state.default_taker
             best = self.state.best
             seed = self.state.seed
             version = self.state.version
@@ -193,7 +262,8 @@ class Worker(threading.Thread):
                 return
             self.state.robustness = r
             needle = self.state.needle_robustness
-        self.view.show_robustness(r, needle, player)
+            default = self.state.player is None
+        self.view.show_robustness(r, needle, player, default)
 
     def do_session(self) -> None:
         """Fly the measured kicks and compare each with the best kick."""
@@ -309,6 +379,7 @@ class Worker(threading.Thread):
         self.do_compare()
         self.do_robustness()
         self.do_session()
+        self.cache_opening(s, result, version)
         for listener in ([] if self._demo_solve else self.solved_listeners):
             # e.g. the squad database's recorder (a demo's live solve is not a session's)
             try:
