@@ -41,6 +41,9 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         print(f"ship_kick: {path} is {'current' if current else 'STALE'} (key {key[:12]})")
         return 0 if current else 1
+    from app.gui.warmup import warm_kernels
+
+    warm_kernels(s)  # so that the record's solve time is the solve's, not the compile's
     record = opening.solve_opening(s, taker, key)
     opening.write(path, record)
     f, r = record.flight, record.robustness

@@ -254,6 +254,8 @@ def show_opening(state: AppState, view: View, worker: Worker, scenario_name: str
         state.robustness = found.robustness
     worker.opening = found
     view.show_result(s, result, [], opening.METHOD)
+    view.say_status("The solved kick for this situation" + (
+        " (shipped with freekick)." if found.source == "shipped" else " (from the last run)."))
     if found.robustness is not None:
         view.show_robustness(found.robustness, None, taker, default=True)
     state.show(f)
