@@ -2,9 +2,10 @@
 
 Every screen chooses for itself (viser's per-client GUI, `client.gui`): a coach's
 screen has *Player view (this screen)* and *Lock situation* at the top of its panel;
-a screen in the player view gets its own panel instead (big touch targets, the result
-card and the strike picture large, replay, slow motion and the follow camera, and
-*Add measured kick*), with the shared panel minimised. The choice is kept in the
+a screen in the player view gets the player's controls at the top of its panel
+instead (big touch targets, the result card and the strike picture large, replay,
+slow motion and the follow camera, and *Add measured kick*), with the shared controls
+hidden on that screen. The choice is kept in the
 browser's local storage, so a tablet that wakes up and reconnects comes back as the
 player's.
 
@@ -20,6 +21,8 @@ from dataclasses import dataclass
 
 import viser
 
+from app.gui.framing import PANEL_PX as COACH_PX
+from app.gui.framing import UPRIGHT_PANEL_PX as COACH_UPRIGHT_PX
 from app.gui.picture import strike_svg
 from app.gui.state import AppState
 from app.web.roles import Roles
@@ -34,19 +37,60 @@ UPRIGHT_PANEL_PX = 340  # an upright tablet keeps more of its width for the scen
 TOUCH_PX = 48  # every touch target on the player's screen (Apple and Google ask 44-48)
 PICTURE_PX = 260
 
-# The player's screen only: large type and large touch targets for everything on it.
+# On a phone (viser's bottom sheet, under 576 px) the sheet takes the whole width (it
+# opened 266 px wide at x = 124 on a 390 px screen), on the coach's screen and the
+# player's alike.
+FULL_WIDTH_SHEET = """@media (max-width: 575px) {
+  .mantine-Paper-root:has(> div > .mantine-ScrollArea-root) {
+    left: 0 !important; right: 0 !important; width: 100vw !important;
+    max-width: 100vw !important; }
+  .mantine-Paper-root:has(> div > .mantine-ScrollArea-root) .mantine-ScrollArea-content > div {
+    width: 100% !important; }
+}"""
+# The player's controls sit at the top of the screen's main panel, and this marker
+# ends them: PLAYER_CSS hides everything after it (the coach's shared panel) on that
+# screen. Only the layout: the server still refuses what a player's screen sends.
+PLAYER_END = "freekick-player-end"
+
+# The player's screen only: large type and large touch targets for everything on it;
+# the card wraps inside the panel (a long strike line scrolled a tablet sideways).
 PLAYER_CSS = f"""<style>
-.freekick-player-card {{ font-size: 22px; line-height: 1.45; }}
+.freekick-player-card {{ font-size: 22px; line-height: 1.45; overflow-wrap: anywhere;
+  padding: 0 8px; }}
 button, [role="button"], [role="tab"], .mantine-SegmentedControl-control,
 .mantine-Input-input, input, select, .mantine-Checkbox-body {{
   min-height: {TOUCH_PX}px !important; }}
 button, [role="button"] {{ min-width: {TOUCH_PX}px !important; font-size: 1.05rem !important; }}
+.mantine-ScrollArea-viewport {{ overflow-x: hidden !important; }}
 input[type="checkbox"] {{ min-width: 32px !important; min-height: 32px !important; }}
 [data-dock-collapsed] {{ display: none !important; }}
+.mantine-ScrollArea-content *:has(.{PLAYER_END}) ~ * {{ display: none !important; }}
+@media (max-width: 575px) {{ .freekick-player-card {{ font-size: 19px; }} }}
+{FULL_WIDTH_SHEET}
 </style>"""
-# The last rule hides the shared panel's minimised rail (its tab is 36 px wide, under a
-# touch target's size): the player's screen shows only the player's panel. It is a
-# matter of layout only; the server still refuses what a player screen sends.
+
+# Every coach's screen (its own HTML block in viser's per-client GUI: the means viser
+# offers for style; its theme API sets no sizes for controls). On a touch screen
+# (`pointer: coarse`) every button, text box and checkbox of the panel is at least a
+# finger's 44 px, and a slider thumb is 28 px with a 44 px hit area around it (a 44 px
+# disc would hide most of a 150 px track).
+COACH_TOUCH_PX = 44
+COACH_CSS = f"""<style>
+@media (pointer: coarse), (any-pointer: coarse) {{
+  .mantine-ScrollArea-content button, .mantine-ScrollArea-content [role="button"],
+  .mantine-ScrollArea-content .mantine-Input-input,
+  .mantine-ScrollArea-content .mantine-SegmentedControl-control {{
+    min-height: {COACH_TOUCH_PX}px !important; }}
+  .mantine-Checkbox-inner, .mantine-Checkbox-input {{
+    width: {COACH_TOUCH_PX}px !important; height: {COACH_TOUCH_PX}px !important; }}
+  .mantine-Slider-root {{ min-height: {COACH_TOUCH_PX}px !important; }}
+  .mantine-Slider-thumb {{ width: 28px !important; height: 28px !important; }}
+  .mantine-Slider-thumb::before {{ content: ""; position: absolute; inset: -11px;
+    border-radius: 50%; }}
+}}
+{FULL_WIDTH_SHEET}
+</style>"""
+
 
 def upright(client) -> bool:
     """Whether the client's canvas (as its browser last reported it) is taller than
@@ -62,7 +106,7 @@ def upright(client) -> bool:
 class PlayerControls:
     """One player screen's own panel."""
 
-    panel: object  # viser PanelHandle
+    panel: object | None  # viser PanelHandle; None on a phone (the main panel's top)
     status: viser.GuiMarkdownHandle
     card: viser.GuiMarkdownHandle
     picture: viser.GuiHtmlHandle
@@ -88,6 +132,7 @@ class CoachControls:
     player_view: viser.GuiButtonHandle
     lock: viser.GuiCheckboxHandle
     status: viser.GuiMarkdownHandle
+    style: viser.GuiHtmlHandle  # COACH_CSS, for this screen only
 
 
 SLOW = {"Normal": 1.0, "1/2": 0.5, "1/4": 0.25, "1/10": 0.1}
@@ -141,7 +186,8 @@ class PlayerViews:
         with self.lock:
             old = self.players.pop(client.client_id, None)
         if old is not None:
-            old.panel.remove()
+            if old.panel is not None:
+                old.panel.remove()
             for handle in old.extras:
                 handle.remove()
         self.roles.set_player(client.client_id, player)
@@ -152,7 +198,11 @@ class PlayerViews:
     def to_coach(self, client) -> None:
         self._set_role(client, False)
         client.gui.main_panel.expand()
+        sc = self.framing.screen(client)
+        if sc is not None:  # the coach's width again (the player's panel was wider)
+            client.gui.main_panel.set_width(COACH_UPRIGHT_PX if sc.narrowed else COACH_PX)
         gui = client.gui
+        style = gui.add_html(COACH_CSS, order=-101.0)
         player_view = gui.add_button("Player view (this screen)", icon=viser.Icon.DEVICE_TABLET,
                                      order=-100.0,
                                      hint="this screen becomes the player's: big buttons, "
@@ -160,7 +210,7 @@ class PlayerViews:
         lock = gui.add_checkbox("Lock situation", self.roles.holder == client.client_id,
                                 order=-99.0, hint="only this screen may change the situation")
         status = gui.add_markdown("", order=-98.0)
-        c = CoachControls(player_view, lock, status)
+        c = CoachControls(player_view, lock, status, style)
         # Callbacks first, then the screen is listed: a screen listed as a coach's can
         # already lock (a fast screen's first click was dropped the other way round).
         player_view.on_click(lambda event: self.choose_player(event.client))
@@ -192,7 +242,7 @@ class PlayerViews:
             c = self.coaches.pop(client.client_id, None)
         if c is not None:
             self.roles.release_lock(client.client_id)
-            for handle in (c.player_view, c.lock, c.status):
+            for handle in (c.player_view, c.lock, c.status, c.style):
                 handle.remove()
         self.to_player(client)
 
@@ -223,36 +273,49 @@ class PlayerViews:
 
     # -- the player's screen
     def to_player(self, client) -> None:
+        """The player's controls at the top of this screen's main panel, and the
+        shared controls after them hidden on this screen (PLAYER_CSS, after the
+        PLAYER_END marker). One place on every screen: a panel of its own (as until
+        issue 29) is, on a phone, a folded section at the foot of viser's bottom sheet
+        (y = 1826 px), under the coach's controls."""
         self._set_role(client, True)
         gui = client.gui
-        panel = gui.add_panel()
-        with panel.add_tab("Player", viser.Icon.BALL_FOOTBALL):
-            style = gui.add_html(PLAYER_CSS)
-            status = gui.add_markdown(self.player_status())
-            card = gui.add_html(self.card_html(self.card))
-            picture = gui.add_html(self.picture_html())
-            replay = gui.add_button("Replay", icon=viser.Icon.PLAYER_PLAY)
-            slow = gui.add_button_group("Slow motion", list(SLOW))
-            follow = gui.add_button("Follow the ball", icon=viser.Icon.VIDEO)
-            behind = gui.add_button("Behind the ball", icon=viser.Icon.CAMERA)
-            with gui.add_folder("Add measured kick"):
-                speed = gui.add_number("Ball speed (km/h)", 95.0, min=E.speed_kmh.lo,
-                                       max=E.speed_kmh.hi, step=1.0)
-                launch = gui.add_number("Launch (degrees)", 15.0, min=E.launch_deg.lo,
-                                        max=E.launch_deg.hi, step=0.5)
-                aim = gui.add_number("Aim (degrees off the target)", 0.0, min=0.0,
-                                     max=E.aim_deg.hi, step=0.5)
-                aim_side = gui.add_button_group("Aim to the", ["left", "right"])
-                spin = gui.add_number("Spin (rpm)", 500.0, min=E.spin_rpm.lo,
-                                      max=E.spin_rpm.hi, step=10.0)
-                curl = gui.add_button_group("Spin", list(CURL))
-                add = gui.add_button("Add measured kick", icon=viser.Icon.PLUS)
-            coach_view = gui.add_button("Coach view (this screen)")
-        panel.dock_right()
-        panel.set_width(PANEL_WIDTH_PX if not upright(client) else UPRIGHT_PANEL_PX)
-        client.gui.main_panel.minimize()
-        p = PlayerControls(panel, status, card, picture, replay, slow, follow, behind, speed,
-                           launch, aim, aim_side, spin, curl, add, coach_view, [style])
+        order = iter(range(-300, -200))  # before the shared controls (orders >= 0)
+        style = gui.add_html(PLAYER_CSS, order=next(order))
+        # Replay and the card (the result and the strike) first: a phone's first screen
+        # is the top of its sheet; the rest scrolls.
+        replay = gui.add_button("Replay", icon=viser.Icon.PLAYER_PLAY, order=next(order))
+        card = gui.add_html(self.card_html(self.card), order=next(order))
+        status = gui.add_markdown(self.player_status(), order=next(order))
+        picture = gui.add_html(self.picture_html(), order=next(order))
+        slow = gui.add_button_group("Slow motion", list(SLOW), order=next(order))
+        follow = gui.add_button("Follow the ball", icon=viser.Icon.VIDEO, order=next(order))
+        behind = gui.add_button("Behind the ball", icon=viser.Icon.CAMERA, order=next(order))
+        folder = gui.add_folder("Add measured kick", order=next(order))
+        with folder:
+            speed = gui.add_number("Ball speed (km/h)", 95.0, min=E.speed_kmh.lo,
+                                   max=E.speed_kmh.hi, step=1.0)
+            launch = gui.add_number("Launch (degrees)", 15.0, min=E.launch_deg.lo,
+                                    max=E.launch_deg.hi, step=0.5)
+            aim = gui.add_number("Aim (degrees off the target)", 0.0, min=0.0,
+                                 max=E.aim_deg.hi, step=0.5)
+            aim_side = gui.add_button_group("Aim to the", ["left", "right"])
+            spin = gui.add_number("Spin (rpm)", 500.0, min=E.spin_rpm.lo,
+                                  max=E.spin_rpm.hi, step=10.0)
+            curl = gui.add_button_group("Spin", list(CURL))
+            add = gui.add_button("Add measured kick", icon=viser.Icon.PLUS)
+        coach_view = gui.add_button("Coach view (this screen)", order=next(order))
+        end = gui.add_html(f'<div class="{PLAYER_END}"></div>', order=next(order))
+        client.gui.main_panel.expand()
+        # Framing decided whether this screen is upright (the canvas now reported is
+        # the one beside the coach's panel, upright even on a landscape tablet).
+        sc = self.framing.screen(client)
+        narrow = sc.narrowed if sc is not None else upright(client)
+        client.gui.main_panel.set_width(UPRIGHT_PANEL_PX if narrow else PANEL_WIDTH_PX)
+        p = PlayerControls(None, status, card, picture, replay, slow, follow, behind, speed,
+                           launch, aim, aim_side, spin, curl, add, coach_view,
+                           [style, replay, card, status, picture, slow, follow, behind, folder,
+                            coach_view, end])
         p.aim_side.value = "left"
         p.curl.value = "Curls left"
         replay.on_click(lambda event: self.on_replay())
