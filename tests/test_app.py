@@ -302,11 +302,12 @@ def test_measured_kicks_fly_against_the_optimum_and_calibrate_the_player(app):
     # The worker stores the flown session before it redraws the note: wait for the words.
     wait_for(lambda: "line 14 skipped" in k.note.content, what="the bad line named in the note")
     solve_and_wait(app)
-    wait_for(lambda: "To the optimum: nothing" not in k.note.content and any(
+    wait_for(lambda: "optimum (his kind of kick): nothing" not in k.note.content and any(
         w in k.note.content for w in ("km/h faster", "km/h slower", "further", "higher",
                                       "lower", "spin")),
              what="corrections against the solved kick, in words")
-    assert "To the optimum: +" not in k.note.content and "To the optimum: -" not in k.note.content
+    assert "kind of kick): +" not in k.note.content and "kind of kick): -" not in k.note.content
+    assert "cm from the target" in k.note.content and ", miss " not in k.note.content
     # Calibrate the player from the session: its spread becomes the scatter.
     app.controls.c.player.value = "academy"
     wait_for(lambda: app.state.player is not None)

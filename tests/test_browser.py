@@ -194,7 +194,7 @@ def test_the_coaching_loop_in_the_browser(served, tmp_path):
         page.wait_for_function("document.body.innerText.includes('P(goal)') && "
                                "document.body.innerText.includes('for academy')",
                                timeout=120000)
-        assert "To the optimum:" in page.inner_text("body")
+        assert "To his optimum (his kind of kick):" in page.inner_text("body")
         page.get_by_text("Export", exact=True).click()
         with page.expect_download(timeout=120000) as download:
             page.get_by_role("button", name="Picture (PNG)").click()

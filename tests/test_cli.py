@@ -166,7 +166,8 @@ def test_session_command_flies_reports_and_calibrates(tmp_path):
               "--export-csv", str(tmp_path / "out.csv"))
     assert out.returncode == 0, out.stderr
     assert "line 3: skipped: column 'speed_mps' is not a number" in out.stderr  # a warning
-    assert "to the optimum:" in out.stdout and "session      2 kicks" in out.stdout
+    assert "to his optimum:" in out.stdout and "session      2 kicks" in out.stdout
+    assert "cm from the target" in out.stdout and " miss " not in out.stdout
     from physics.player import load_player
 
     me = load_player(str(profile))

@@ -128,8 +128,19 @@ def squad_player(args: argparse.Namespace, db):
 
 
 def _run(args: argparse.Namespace, text: str, db, outputs: dict) -> int:
+    from physics.chance import evaluate
     from physics.coaching.export import session_csv, session_json
-    from physics.coaching.session import SessionError, calibrate, fly_session, read_csv, summary
+    from physics.coaching.session import (
+        BETTER_BY,
+        SessionError,
+        calibrate,
+        fly_session,
+        his_kind_bounds,
+        mean_kick,
+        read_csv,
+        summary,
+    )
+    from physics.player import load_player
     from physics.solvers import SolverError, solve
 
     scenario, player = squad_player(args, db)
@@ -161,15 +172,31 @@ def _run(args: argparse.Namespace, text: str, db, outputs: dict) -> int:
             raise UsageError(f"--calibrate-ball: {exc}") from None
         write(outputs["--calibrate-ball"], "--calibrate-ball",
               json.dumps(ball_fit.ball.to_json(), indent=2))
+    # His optimum: the best kick of his own kind, a solve in a box around his mean kick,
+    # against the same wall and keeper; the global optimum beside it, said only when it
+    # scores more often by a margin (issue 29: every kick of a session that mostly
+    # scored was told to turn the spin axis 99-128 deg, towards another kind of kick).
+    mean = mean_kick(scenario, session.kicks)
     try:
-        optimum = solve(scenario, "default", seed=args.seed, objective=args.objective,
-                        player=player, report_copies=10).kick
+        his = solve(scenario, "default", seed=args.seed, objective=args.objective,
+                    player=player, report_copies=10,
+                    bounds=his_kind_bounds(mean, scenario.search.bounds()))
+        best = solve(scenario, "default", seed=args.seed, objective=args.objective,
+                     player=player, report_copies=10)
     except SolverError as exc:
         raise UsageError(str(exc)) from None
-    flown = fly_session(scenario, session, optimum)
+    taker = player if player is not None else load_player("league")
+    p_his = evaluate(scenario, his.kick, taker.scatter, n=2000, seed=args.seed).p_goal
+    p_best = evaluate(scenario, best.kick, taker.scatter, n=2000, seed=args.seed).p_goal
+    flown = fly_session(scenario, session, his.kick)
     if outputs["--export-csv"]:
         write(outputs["--export-csv"], "--export-csv", session_csv(flown))
     data = session_json(scenario, flown, session.errors)
+    data["optimum"] = optimum_json(scenario, his, p_his, "his kind of kick: a solve around "
+                                   "his mean kick", taker)
+    data["global_optimum"] = optimum_json(scenario, best, p_best, "the best kick of any kind",
+                                          taker)
+    data["global_better"] = p_best - p_his >= BETTER_BY
     if ball_fit is not None:
         data["ball_fit"] = ball_fit_json(ball_fit)
     if outputs["--export-json"]:
@@ -196,8 +223,15 @@ def _run(args: argparse.Namespace, text: str, db, outputs: dict) -> int:
         return 0
     warn_skipped(session.errors)
     for f in flown:
-        print(f"{f.kick.label:12s} {f.flight.outcome:8s} miss {f.flight.miss_m * 100:6.1f} cm;"
-              f" to the optimum: {f.correction}")
+        said = "GOAL" if f.flight.scored else f.flight.outcome
+        print(f"{f.kick.label:12s} {said:6s} {f.flight.miss_m * 100:6.1f} cm from the target;"
+              f" to his optimum: {f.correction}")
+    print(f"his optimum  {kick_line(scenario, his.kick)}: P(goal) {100 * p_his:.0f} % for "
+          f"{taker.name} (his kind of kick, solved from his mean kick)")
+    if p_best - p_his >= BETTER_BY:
+        kind, rest = kick_line(scenario, best.kick).split(", ", 1)
+        print(f"also         a {kind} scores more from here: {rest}: P(goal) {100 * p_best:.0f} % "
+              f"against {100 * p_his:.0f} %")
     stats = summary(session.kicks)
     print(f"session      {len(session.kicks)} kicks, "
           f"{sum(f.flight.scored for f in flown)} goals"
@@ -214,6 +248,29 @@ def _run(args: argparse.Namespace, text: str, db, outputs: dict) -> int:
         print(f"saved        session {saved} of {player.name!r} in {db.path}")
     sys.stdout.flush()
     return 0
+
+
+def kick_line(scenario, kick) -> str:
+    """'dipping curler curls left, 101 km/h, 611 rpm, launched 21 deg, 3.9 deg left'."""
+    from app.gui.card import kind_of_kick
+    from physics.kick import to_launch_terms
+
+    t = to_launch_terms(kick, scenario.ball_position_m, scenario.target_m)
+    kind, curl = kind_of_kick(t.spin_rpm, t.axis_tilt_deg)
+    side = "left" if t.azimuth_deg > 0 else "right"
+    return (f"{kind}{f' ({curl})' if curl else ''}, {t.speed_kmh:.0f} km/h, {t.spin_rpm:.0f} rpm, "
+            f"launched {t.launch_deg:.0f} deg, aimed {abs(t.azimuth_deg):.1f} deg {side} of "
+            "the target")
+
+
+def optimum_json(scenario, result, p_goal: float, what: str, taker) -> dict:
+    from physics.kick import to_launch_terms
+
+    t = to_launch_terms(result.kick, scenario.ball_position_m, scenario.target_m)
+    return {"what": what, "kick": [float(g) for g in result.kick.genes()],
+            "outcome": result.outcome, "speed_kmh": t.speed_kmh, "launch_deg": t.launch_deg,
+            "azimuth_deg": t.azimuth_deg, "spin_rpm": t.spin_rpm,
+            "axis_tilt_deg": t.axis_tilt_deg, "p_goal": p_goal, "p_goal_for": taker.name}
 
 
 def ball_fit_json(fit) -> dict:

@@ -357,9 +357,10 @@ class View:
                 lines.append(f"- the last {len(drawn)} are drawn; all {len(flown):,} are in "
                              "the goals, the spread and the exports")
             for f in flown[-6:]:
-                lines.append(f"- {rc.escape(f.kick.label)}: {f.flight.outcome}, miss "
-                             f"{f.flight.miss_m * 100:.0f} cm. To the optimum: "
-                             f"{rc.correction_words(f.correction)}")
+                said = "**goal**" if f.flight.scored else f.flight.outcome
+                lines.append(f"- {rc.escape(f.kick.label)}: {said}, "
+                             f"{f.flight.miss_m * 100:.0f} cm from the target. To his "
+                             f"optimum (his kind of kick): {rc.correction_words(f.correction)}")
             if len(flown) > 6:
                 lines.insert(1, f"- (the last 6 of {len(flown)})")
             stats = summary([f.kick for f in flown])

@@ -272,12 +272,33 @@ class Worker(threading.Thread):
             kicks = list(self.state.measured)
             errors = list(self.state.session_errors)
             best = self.state.best
-        flown = fly_session(s, Session(kicks, errors), best.kick if best is not None else None)
+        optimum = self.his_optimum(s, kicks) if best is not None and kicks else None
+        flown = fly_session(s, Session(kicks, errors), optimum)
         # Drawn before it is stored, so whoever sees the new state.flown (an export, a test)
         # also finds the panel already saying it.
         self.view.show_session(flown, errors)
         with self.state.lock:
             self.state.flown = flown
+
+    def his_optimum(self, s, kicks):
+        """The optimum of the player's own kind of kick (physics/coaching/session.py): a
+        solve in a box around his mean kick, against the same wall and keeper; solved
+        again only when the situation, the search ranges or the session changed."""
+        from physics.coaching.session import his_kind_bounds, mean_kick
+
+        with self.state.lock:
+            base = self.state.search_bounds()
+            seed = self.state.seed
+        # The kicks by identity (the state keeps the same objects), the scenario too: the
+        # key holds them, so their ids stay theirs.
+        key = (tuple(id(k) for k in kicks), base.tobytes(), seed)
+        cached = getattr(self, "_his_optimum", None)
+        if cached is not None and cached[0] is s and cached[1] == key:
+            return cached[3]
+        bounds = his_kind_bounds(mean_kick(s, kicks), base)
+        kick = solve(s, "default", seed=seed, bounds=bounds, report_copies=10).kick
+        self._his_optimum = (s, key, list(kicks), kick)
+        return kick
 
     def do_manual(self) -> None:
         if self.fly_manual():

@@ -377,6 +377,48 @@ def fly_session(scenario: Scenario, session: Session, optimum: Kick | None) -> l
     return out
 
 
+# "His kind of kick" (issue 29): the box the solve for his optimum searches, around his
+# mean kick in the genes of eq. (4.5). Each direction component +-0.1 is about +-6 deg
+# of aim or launch; each axis component +-0.5 lets the spin axis tilt up to about 30 deg
+# either way, so a topspin dipper stays a dipper and a curler a curler; speed and spin
+# as a player varies them from kick to kick. Compared with the one global optimum (a
+# sidespin curler for the example session's topspin dippers, 99-128 deg of axis away),
+# a player is told to change what he can.
+HIS_KIND_SPEED_MPS = 4.0
+HIS_KIND_DIRECTION = 0.1
+HIS_KIND_SPIN_SHARE = 0.4
+HIS_KIND_AXIS = 0.5
+# The global optimum is described beside his only when it scores this much more often.
+BETTER_BY = 0.05
+
+
+def mean_kick(scenario: Scenario, kicks: list[MeasuredKick]) -> Kick:
+    """The session's mean kick (the tilt's circular mean) as a kick."""
+    s = summary(kicks)
+    terms = LaunchTerms(speed_mps=s["speed_mps"]["mean"], launch_deg=s["launch_deg"]["mean"],
+                        azimuth_deg=s["azimuth_deg"]["mean"], spin_rpm=s["spin_rpm"]["mean"],
+                        axis_tilt_deg=s["tilt_deg"]["mean"])
+    return from_launch_terms(terms, scenario.ball_position_m, scenario.target_m)
+
+
+def his_kind_bounds(mean: Kick, base: np.ndarray) -> np.ndarray:
+    """The search box of his kind of kick: around his mean kick's genes, inside the
+    ranges he may search at all (`base`, the scenario's or his profile's, (8, 2))."""
+    g = mean.genes()
+    half = np.array([HIS_KIND_SPEED_MPS, *[HIS_KIND_DIRECTION] * 3,
+                     max(HIS_KIND_SPIN_SHARE * g[4], 1.0), *[HIS_KIND_AXIS] * 3])
+    box = np.column_stack([g - half, g + half])
+    base = np.asarray(base, dtype=np.float64)
+    lo = np.clip(box[:, 0], base[:, 0], base[:, 1])
+    hi = np.clip(box[:, 1], base[:, 0], base[:, 1])
+    # A mean outside his ranges (a session of another player): the box's edge nearest it,
+    # a little wide, rather than an empty box.
+    thin = hi - lo < 1e-6 * np.maximum(1.0, np.abs(base).max(axis=1))
+    lo[thin] = np.maximum(base[thin, 0], lo[thin] - 0.05 * (base[thin, 1] - base[thin, 0]))
+    hi[thin] = np.minimum(base[thin, 1], hi[thin] + 0.05 * (base[thin, 1] - base[thin, 0]))
+    return np.column_stack([lo, hi])
+
+
 def term_values(kicks: list[MeasuredKick]) -> np.ndarray:
     """(n, 5) speed, launch, azimuth, spin, tilt."""
     return np.array([[k.terms.speed_mps, k.terms.launch_deg, k.terms.azimuth_deg,
