@@ -28,6 +28,28 @@ def run(cmd: list[str], cwd: Path, timeout_s: float = 300) -> subprocess.Complet
     return r
 
 
+def make_venv(where: Path, cwd: Path) -> None:
+    """A fresh venv that sees this interpreter's packages (numba, viser and the rest
+    are not downloaded again), whether this interpreter is the system's or itself a
+    venv's: `venv --system-site-packages` would see the *base* interpreter's, which in
+    a newcomer's venv has no numba (issue 29). A .pth line per site folder of this
+    interpreter puts them after the new venv's own, so the wheel installed there wins;
+    their own .pth files (an editable freekick among them) are not run."""
+    import site
+    import sysconfig
+
+    run([sys.executable, "-m", "venv", str(where)], cwd)
+    purelib = Path(run([str(where / "bin" / "python"), "-c",
+                        "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                       cwd).stdout.strip())
+    ours = [*site.getsitepackages(), sysconfig.get_paths()["purelib"],
+            *(p for p in sys.path if Path(p).name in ("site-packages", "dist-packages"))]
+    if site.ENABLE_USER_SITE:
+        ours.append(site.getusersitepackages())
+    folders = [p for p in dict.fromkeys(ours) if Path(p).is_dir()]
+    (purelib / "zz_parent_site.pth").write_text("\n".join(folders) + "\n")
+
+
 @pytest.fixture(scope="module")
 def venv(tmp_path_factory) -> Path:
     pytest.importorskip("build")
@@ -43,7 +65,7 @@ def venv(tmp_path_factory) -> Path:
     # from the package index), the sdist first and the wheel from the sdist.
     run([sys.executable, "-m", "build", "--outdir", str(tmp / "dist"), str(src)], tmp)
     assert sorted(p.suffix for p in (tmp / "dist").iterdir()) == [".gz", ".whl"]
-    run([sys.executable, "-m", "venv", "--system-site-packages", str(tmp / "venv")], tmp)
+    make_venv(tmp / "venv", tmp)
     wheel = next((tmp / "dist").glob("freekick-*.whl"))
     run([str(tmp / "venv" / "bin" / "pip"), "install", "-q", "--no-deps", "--force-reinstall",
          str(wheel)], tmp)
