@@ -26,8 +26,9 @@ def test_simulate_json_matches_the_api():
     flight = simulate(load("paper"), Kick.from_genes([float(x) for x in TABLE1.split(",")]))
     assert data["outcome"] == flight.outcome
     assert data["cost"] == flight.cost
-    assert data["t"] == flight.t_s
-    assert data["end"] == list(flight.end_m)
+    assert data["t_s"] == flight.t_s
+    assert data["end_m"] == list(flight.end_m)
+    assert "t" not in data and "end" not in data  # one key per value (issue 29)
 
 
 def test_simulate_integrator_flag_changes_the_scheme():
@@ -36,7 +37,7 @@ def test_simulate_integrator_flag_changes_the_scheme():
                          "--integrator", "rk4").stdout)
     assert euler["force_evaluations"] == 500
     assert rk4["force_evaluations"] == 2000  # RK4 at the paper's dt of 1 ms
-    assert euler["end"] != rk4["end"]
+    assert euler["end_m"] != rk4["end_m"]
 
 
 def test_air_flags_change_the_flight_as_the_api_does():
@@ -52,10 +53,10 @@ def test_air_flags_change_the_flight_as_the_api_does():
                             "--temperature", "12", "--humidity", "40").stdout)
     s = load("default").with_conditions(Conditions(3637.0, 12.0, 0.4))
     expect = simulate(s, Kick.from_genes([float(x) for x in kick.split(",")]))
-    assert la_paz["end"] == list(expect.end_m)
+    assert la_paz["end_m"] == list(expect.end_m)
     # Thinner air: less drag, so the ball reaches the goal line sooner than at sea level;
     # the paper's far lower drag sooner still.
-    assert paper["t"] < la_paz["t"] < base["t"]
+    assert paper["t_s"] < la_paz["t_s"] < base["t_s"]
     text = run("simulate", "--kick", kick, "--altitude", "2240").stdout
     assert "measured aerodynamics, 2240 m" in text
 

@@ -124,9 +124,9 @@ def test_help_shows_the_defaults(capsys):
     assert "(default: 8080)" in " ".join(out.split())
 
 
-def test_simulate_json_has_unit_suffixed_keys_beside_the_old(capsys):
+def test_simulate_json_names_each_value_once_with_its_unit(capsys):
     code, out, err = cli(capsys, "simulate", "--kick", KICK, "--json", "--trajectory")
     assert code == 0, err
     data = json.loads(out)
-    assert data["t_s"] == data["t"] and data["end_m"] == data["end"]
+    assert "t_s" in data and "end_m" in data and "t" not in data and "end" not in data
     assert set(data["trajectory"]) == {"t_s", "x_m", "y_m", "z_m"}

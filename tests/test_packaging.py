@@ -106,4 +106,4 @@ def test_the_installed_command_flies_a_kick(venv):
     out = json.loads(r.stdout)
     here = simulate(load("default"), Kick.from_genes([float(v) for v in kick.split(",")]))
     assert out["outcome"] == here.outcome
-    assert out["end"] == pytest.approx(here.end_m.tolist(), abs=1e-9)
+    assert out["end_m"] == pytest.approx(here.end_m.tolist(), abs=1e-9)

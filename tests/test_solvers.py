@@ -198,7 +198,7 @@ def test_cli_solve_json_flies_again_the_same():
                           "--seed", "2", "--json"], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    for key in ("kick", "cost", "outcome", "evaluations", "seconds"):
+    for key in ("kick", "cost", "outcome", "evaluations", "solve_s"):
         assert key in data
     assert data["outcome"] == "goal" and data["cost"] <= PAPER_PI
     kick = ",".join(repr(x) for x in data["kick"])

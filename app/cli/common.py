@@ -194,6 +194,54 @@ def apply_air_arguments(scenario: Scenario, args: argparse.Namespace) -> Scenari
     return scenario
 
 
+def precheck(args: argparse.Namespace) -> None:
+    """What can be said about the arguments before a command loads the model (numba and
+    the kernels: 2-7 s), in the same words the library would use: a --kick that is not
+    eight numbers, a --scenario or --player that is neither shipped nor a file, a
+    session file that is not there. A missing file is answered in well under a
+    second (issue 29)."""
+    from pathlib import Path
+
+    from physics.files import PLAYERS_DIR, SCENARIOS_DIR
+
+    kick = getattr(args, "kick", None)
+    if isinstance(kick, str):
+        parts = [x.strip() for x in kick.split(",")]
+        if len(parts) != 8:
+            raise UsageError(f"--kick needs 8 comma-separated numbers s,n1,n2,n3,w,a1,a2,a3; "
+                             f"got {len(parts)}")
+        try:
+            genes = [float(x) for x in parts]
+        except ValueError:
+            raise UsageError(f"--kick must be numbers, got {short(kick)}") from None
+        if not all(math.isfinite(g) for g in genes):
+            raise UsageError("--kick must be finite numbers (no nan or inf)")
+    for flag, kind, folder in (("scenario", "scenario", SCENARIOS_DIR),
+                               ("player", "player profile", PLAYERS_DIR)):
+        name = getattr(args, flag, None)
+        if not isinstance(name, str) or (flag == "player" and getattr(args, "data", None)):
+            continue  # a squad player's name is the database's to check
+        known = shipped(folder)
+        if name in known:
+            continue
+        try:
+            exists = Path(name).exists()
+        except (OSError, ValueError):
+            exists = False
+        if not exists:
+            raise UsageError(f"no {kind} named {short(name)} (shipped: {', '.join(known)}) "
+                             "and no such file")
+    if getattr(args, "command", None) == "session" and isinstance(getattr(args, "csv", None),
+                                                                    str):
+        try:
+            there = Path(args.csv).exists()
+        except (OSError, ValueError):
+            there = False
+        if not there:
+            raise UsageError(f"cannot read session file {args.csv!r}: No such file or "
+                             "directory")
+
+
 def scenario_and_player(args: argparse.Namespace) -> tuple[Scenario, PlayerProfile | None]:
     """The scenario of --scenario with the air options applied and, with --player,
     that player's limits as its search ranges."""

@@ -14,7 +14,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from app.cli.common import OneLineParser, UsageError
+from app.cli.common import OneLineParser, UsageError, precheck
 
 # In the order `freekick --help` lists them; a module may add several commands
 # (realism: predict and calibrate; squad: players, history, backup; serve: serve
@@ -64,13 +64,17 @@ def check_units(args) -> None:
 
 
 def input_errors() -> tuple[type[Exception], ...]:
-    """The library's errors that mean bad input (one line, exit 2), loaded only once
-    one is being reported: by then the command has loaded their modules anyway."""
-    from physics.kick import KickError
-    from physics.player import PlayerError
-    from physics.scenario import ScenarioError
-
-    return UsageError, ScenarioError, KickError, PlayerError
+    """The library's errors that mean bad input (one line, exit 2), from the modules
+    already loaded: an error can only be of a class whose module was imported, and
+    importing one here would load the model (a second traceback with numba missing,
+    and a second or two for a missing file)."""
+    errors: list[type[Exception]] = [UsageError]
+    for module, name in (("physics.scenario", "ScenarioError"), ("physics.kick", "KickError"),
+                         ("physics.player", "PlayerError")):
+        loaded = sys.modules.get(module)
+        if loaded is not None and isinstance(getattr(loaded, name, None), type):
+            errors.append(getattr(loaded, name))
+    return tuple(errors)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -81,6 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         check_units(args)
+        precheck(args)  # the arguments a command reads first, before it loads the model
         return args.run(args)
     except KeyboardInterrupt:
         print("stopped", file=sys.stderr)
@@ -91,6 +96,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except OSError:
             pass
         return 0
+    except ModuleNotFoundError as exc:  # an install without one of freekick's packages
+        print(f"freekick {args.command}: error: the package {exc.name!r} is not installed; "
+              f"reinstall freekick (pip install -e . from the checkout, or pip install "
+              f"{exc.name})", file=sys.stderr)
+        return 1
     except Exception as exc:
         if isinstance(exc, input_errors()):
             print(f"freekick {args.command}: error: {exc}", file=sys.stderr)

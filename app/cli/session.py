@@ -86,7 +86,11 @@ def read_session_text(path: Path) -> str:
             raise UsageError(f"session file {str(path)!r} is over {4 * MAX_CSV_BYTES:,} bytes; "
                              f"the limit is {MAX_CSV_BYTES:,} characters")
         return raw.decode("utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
+    except UnicodeDecodeError as exc:
+        raise UsageError(f"session file {str(path)!r} is not a text CSV (byte "
+                         f"{raw[exc.start]:#04x} at position {exc.start} is not UTF-8 text); "
+                         "give the launch monitor's CSV export (docs/formats.md)") from None
+    except OSError as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
         raise UsageError(f"cannot read session file {str(path)!r}: {reason}") from None
 

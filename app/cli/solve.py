@@ -86,7 +86,6 @@ def run_solve(args: argparse.Namespace) -> int:
         seed=args.seed,
         evaluations=result.evaluations,
         generations=result.generations,
-        seconds=result.seconds,
         solve_s=result.seconds,
         stop_reasons={k: v for k, v in result.stop_reasons.items()},
         scored=result.scored,

@@ -378,7 +378,7 @@ def advanced_markdown(summary: dict, result=None, method: str = "") -> str:
     la = summary["launch"]
     lines = [
         f"- cost Pi (eq. 4.1) {summary['cost']:.3g}, miss {summary['miss_cm']:.1f} cm, "
-        f"flight {summary['t']:.2f} s",
+        f"flight {summary['t_s']:.2f} s",
         f"- azimuth {la['azimuth_deg']:+.2f} deg (+ left of the line to the target), spin "
         f"{la['spin_rpm']:.0f} rpm, axis tilt {la['axis_tilt_deg']:+.0f} deg (0 backspin, +90 "
         f"curls left), rifle {la['rifle_deg']:+.1f} deg",

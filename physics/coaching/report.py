@@ -16,10 +16,8 @@ def kick_summary(scenario: Scenario, flight: Flight) -> dict[str, Any]:
     hit = strike(kick, scenario.ball_radius_m)
     return {
         "outcome": flight.outcome,
-        "t": flight.t_s,
-        "end": [float(x) for x in flight.end_m],
-        # The same, unit-suffixed as --trajectory's and the CSVs' (docs/formats.md);
-        # "t" and "end" stay for the scripts that read them.
+        # Unit-suffixed as --trajectory's and the CSVs' (docs/formats.md); the old
+        # "t" and "end" beside them repeated each key (issue 29) and are gone.
         "t_s": flight.t_s,
         "end_m": [float(x) for x in flight.end_m],
         "cost": flight.cost,
@@ -49,10 +47,10 @@ def kick_summary(scenario: Scenario, flight: Flight) -> dict[str, Any]:
 def format_summary(summary: dict[str, Any]) -> str:
     """Human-readable lines of `kick_summary`."""
     la = summary["launch"]
-    end = summary["end"]
+    end = summary["end_m"]
     lines = [
         f"outcome      {summary['outcome']}",
-        f"flight time  {summary['t']:.3f} s",
+        f"flight time  {summary['t_s']:.3f} s",
         f"end point    ({end[0]:.3f}, {end[1]:.3f}, {end[2]:.3f}) m",
         f"cost (4.1)   {summary['cost']:.6g}",
         f"miss         {summary['miss_cm']:.2f} cm from the target",
