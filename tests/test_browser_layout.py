@@ -75,18 +75,36 @@ REPORTS: dict[int, dict] = {}  # client id: its browser's last camera report
 
 def watch(client) -> None:
     """Keep what the browser itself reports (viser runs these callbacks only for the
-    browser's camera messages, not for the server's own setters)."""
+    browser's camera messages, not for the server's own setters): the whole pose, the
+    field of view and the canvas, copied at once, so that a test projects with one
+    report's camera (the handle's state may be half another's meanwhile)."""
     def record(camera) -> None:
         st = camera._state
-        REPORTS[client.client_id] = {"position": np.array(st.position), "at": time.time()}
+        REPORTS[client.client_id] = {
+            "position": np.array(st.position), "look_at": np.array(st.look_at),
+            "wxyz": np.array(st.wxyz), "fov": float(st.fov),
+            "image_width": int(st.image_width), "image_height": int(st.image_height),
+            "at": time.time()}
 
     client.camera.on_update(record)
 
 
-def reported(client, sent_position) -> bool:
-    """The browser has applied the pose and reported its camera."""
+def reported(client, sent_position, sent_look_at=None) -> bool:
+    """The browser has applied the whole pose (where the camera is and where it looks)
+    and reported its camera. Under load a report could carry the new position with the
+    old orientation (the two are set one after the other), which once left the ball
+    "behind the camera": a report counts only when both are the ones sent."""
     last = REPORTS.get(client.client_id)
-    return last is not None and np.allclose(last["position"], sent_position, atol=0.02)
+    if last is None or not np.allclose(last["position"], sent_position, atol=0.02):
+        return False
+    return sent_look_at is None or np.allclose(last["look_at"], sent_look_at, atol=0.02)
+
+
+def report_camera(client):
+    """The browser's last report as a camera `project` reads (types.SimpleNamespace)."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(camera=SimpleNamespace(**REPORTS[client.client_id]))
 
 
 def check_framed(page, client, s) -> dict[str, float]:
@@ -95,9 +113,12 @@ def check_framed(page, client, s) -> dict[str, float]:
     canvas = page.evaluate(CANVAS_RECT_JS)
     panels = page.evaluate(PANEL_RECTS_JS)
     left, top, right, bottom = canvas
+    seen = report_camera(client)
+    # The canvas in the DOM is the one the report was made on (else it re-framed since).
+    assert abs((right - left) - seen.camera.image_width) <= 2, (canvas, REPORTS)
     gaps = {}
     for name, pts in framed_points(s).items():
-        uvz = project(client, pts)
+        uvz = project(seen, pts)
         assert np.all(uvz[:, 2] > 0), f"{name} is behind the camera"
         xs = left + uvz[:, 0] * (right - left)
         ys = top + uvz[:, 1] * (bottom - top)
@@ -124,8 +145,11 @@ def apply_preset(app, client, preset: str) -> None:
             time.sleep(0.5)
         app.framing.set_preset(preset, client)
         sent = np.array(client.camera._state.position)
-        if wait_until(lambda sent=sent: reported(client, sent), 10):
-            return
+        look = np.array(client.camera._state.look_at)
+        if wait_until(lambda sent=sent, look=look: reported(client, sent, look), 10):
+            time.sleep(0.3)  # a report after it (the canvas settling) would re-frame
+            if reported(client, sent, look):
+                return
     raise AssertionError(f"the browser never reported the {preset} pose (sent {sent}, last "
                          f"report {REPORTS.get(client.client_id)})")
 
@@ -181,7 +205,8 @@ def test_moving_the_ball_reframes_the_screen(live):
                                               (26.0, 24.0)), 20)
         assert wait_until(lambda: app.framing.frames > before, 20), "no re-frame"
         sent = np.array(client.camera._state.position)
-        assert wait_until(lambda: reported(client, sent), 30)
+        look = np.array(client.camera._state.look_at)
+        assert wait_until(lambda: reported(client, sent, look), 30)
         check_framed(page, client, app.state.scenario)
     finally:
         c.ball_x.value, c.ball_y.value = 22.0, 0.0  # put the default back

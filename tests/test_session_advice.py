@@ -73,3 +73,31 @@ def test_the_session_command_says_goal_distance_and_both_optima():
     assert "his optimum  dipper" in out.stdout  # his kind: topspin-heavy, as his kicks
     also = [line for line in out.stdout.splitlines() if line.startswith("also ")]
     assert len(also) == 1 and "curler" in also[0] and "scores more from here" in also[0]
+
+
+def test_the_apps_measured_kicks_are_corrected_towards_his_kind_of_kick():
+    import time
+
+    import viser
+
+    from app.gui.main import build_app
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        app = build_app(server, "default")  # opens on the solved kick (a sidespin curler)
+        app.coaching.import_csv("example.csv", EXAMPLE.read_bytes())
+        t0 = time.monotonic()
+        while len(app.state.flown) < 12 and time.monotonic() - t0 < 120:
+            time.sleep(0.1)
+        note = app.coaching.c.note.content
+        assert "**12 measured kicks, 9 goals**" in note
+        assert "**goal**, " in note and "cm from the target. To his optimum" in note
+        assert "scores more from here" in note and "for the best kick of his own kind" in note
+        s = app.state.scenario
+        kicks = [f.kick for f in app.state.flown]
+        his = app.worker._his_optimum[3]
+        aim, axis = corrections(s, kicks, his)
+        assert statistics.median(aim) <= 5.0 and statistics.median(axis) <= 45.0
+        app.stop()
+    finally:
+        server.stop()

@@ -47,7 +47,9 @@ UPRIGHT_PANEL_PX = 320
 # 36em); the sheet opens up to 60 % of the height from the bottom, so a phone's
 # camera frames the situation into the top of its canvas.
 PHONE_MAX_WIDTH_PX = 576
-PHONE_WINDOW = (0.0, 0.4)
+# The top tenth is left to the result card, drawn above the crossbar (its text grows up
+# from its anchor, which is framed; at 0.0 its first two lines were off the screen).
+PHONE_WINDOW = (0.1, 0.4)
 APEX_M = 3.0  # a free kick's usual highest point, framed before any flight is shown
 CARD_ABOVE_BAR_M = 1.4  # the result card's anchor in the scene, this far over the crossbar
 REFRAME_M = 0.3  # key points moving less than this keep the camera where it is

@@ -340,7 +340,8 @@ class View:
             outline = r.ellipse.outline() if r.ellipse is not None else None
             self.scene.show_robustness(r.crossings_m, r.crossing_categories, outline)
 
-    def show_session(self, flown, errors) -> None:
+    def show_session(self, flown, errors, advice: str = "") -> None:
+        """advice: the best kick of any kind, when it scores more than his own kind's."""
         note = self.session_note
         drawn = flown[-MAX_DRAWN_KICKS:]
         with self.server.atomic():
@@ -364,6 +365,8 @@ class View:
             if len(flown) > 6:
                 lines.insert(1, f"- (the last 6 of {len(flown)})")
             stats = summary([f.kick for f in flown])
+            if advice:
+                lines.append(f"- {advice}")
             if len(flown) >= 2:
                 lines.append("- the session on average: " + rc.session_words(stats))
             for line, message in errors[:5]:

@@ -272,33 +272,49 @@ class Worker(threading.Thread):
             kicks = list(self.state.measured)
             errors = list(self.state.session_errors)
             best = self.state.best
-        optimum = self.his_optimum(s, kicks) if best is not None and kicks else None
+        optimum, note = (self.his_optimum(s, kicks, best.kick) if best is not None and kicks
+                         else (None, ""))
         flown = fly_session(s, Session(kicks, errors), optimum)
         # Drawn before it is stored, so whoever sees the new state.flown (an export, a test)
         # also finds the panel already saying it.
-        self.view.show_session(flown, errors)
+        self.view.show_session(flown, errors, note)
         with self.state.lock:
             self.state.flown = flown
 
-    def his_optimum(self, s, kicks):
+    def his_optimum(self, s, kicks, best):
         """The optimum of the player's own kind of kick (physics/coaching/session.py): a
-        solve in a box around his mean kick, against the same wall and keeper; solved
-        again only when the situation, the search ranges or the session changed."""
-        from physics.coaching.session import his_kind_bounds, mean_kick
+        solve in a box around his mean kick, against the same wall and keeper, and a
+        note on the solved kick (`best`, of any kind) when it scores more by a margin;
+        solved again only when the situation, the ranges or the session changed."""
+        from app.gui.card import kind_of_kick
+        from physics.coaching.session import BETTER_BY, his_kind_bounds, mean_kick
+        from physics.kick import to_launch_terms
 
         with self.state.lock:
             base = self.state.search_bounds()
             seed = self.state.seed
-        # The kicks by identity (the state keeps the same objects), the scenario too: the
-        # key holds them, so their ids stay theirs.
-        key = (tuple(id(k) for k in kicks), base.tobytes(), seed)
+            taker = self.state.player or self.state.default_taker
+        # The kicks and the kick by identity (the state keeps the same objects), the
+        # scenario too: the cache holds them, so their ids stay theirs.
+        key = (tuple(id(k) for k in kicks), id(best), base.tobytes(), seed)
         cached = getattr(self, "_his_optimum", None)
         if cached is not None and cached[0] is s and cached[1] == key:
-            return cached[3]
+            return cached[3], cached[4]
         bounds = his_kind_bounds(mean_kick(s, kicks), base)
         kick = solve(s, "default", seed=seed, bounds=bounds, report_copies=10).kick
-        self._his_optimum = (s, key, list(kicks), kick)
-        return kick
+        note = ""
+        if taker is not None:
+            p_his = evaluate(s, kick, taker.scatter, n=ROBUSTNESS_COPIES, seed=seed).p_goal
+            p_best = evaluate(s, best, taker.scatter, n=ROBUSTNESS_COPIES, seed=seed).p_goal
+            if p_best - p_his >= BETTER_BY:
+                t = to_launch_terms(best, s.ball_position_m, s.target_m)
+                kind, curl = kind_of_kick(t.spin_rpm, t.axis_tilt_deg)
+                note = (f"A {kind}{f' ({curl})' if curl else ''} scores more from here: the "
+                        f"solved kick, {t.speed_kmh:.0f} km/h, {t.spin_rpm:.0f} rpm, scores "
+                        f"{100 * p_best:.0f} % for {taker.name} against {100 * p_his:.0f} % "
+                        "for the best kick of his own kind.")
+        self._his_optimum = (s, key, (list(kicks), best), kick, note)
+        return kick, note
 
     def do_manual(self) -> None:
         if self.fly_manual():
