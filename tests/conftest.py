@@ -28,3 +28,21 @@ def built_app():
     app = build_app(server, "default", start=False)
     yield app
     server.stop()
+
+
+# The quick tier (`python -m pytest -m quick`, README): every test but those of the
+# files below and the browser's. They are the suite's slow end: the wheel built and
+# installed, the fuzzing, headless Chromium, and the apps driven end to end for
+# minutes; their share of the full suite was measured with `--durations=0`
+# (docs/app.md, *Tests*).
+SLOW_FILES = frozenset({
+    "test_packaging.py", "test_fuzz.py", "test_squad_app.py", "test_atlas_app.py",
+    "test_inputs_app.py", "test_demo.py", "test_access_code.py", "test_quiet_server.py",
+    "test_hardening.py", "test_measure_app.py", "test_ball_app.py",
+})
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.path.name not in SLOW_FILES and item.get_closest_marker("browser") is None:
+            item.add_marker(pytest.mark.quick)

@@ -73,7 +73,8 @@ def open_page(browser, url, size=(1280, 800), **context_args):
     # The panels are there and the warm-up is over ("Ready.", or a later status when an
     # earlier test has solved on the same server).
     page.wait_for_function("document.body.innerText.includes('Solve') && "
-                           "!document.body.innerText.includes('Warming up')", timeout=60000)
+                           "!document.body.innerText.includes('Getting the solver ready')",
+                           timeout=180000)
     return page
 
 

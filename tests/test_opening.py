@@ -20,7 +20,6 @@ from physics.flight import simulate
 from physics.player import load_player
 from physics.scenario import load
 
-pytestmark = pytest.mark.quick
 
 REGENERATE = "the shipped kick is stale: regenerate it with `python tools/ship_kick.py`"
 

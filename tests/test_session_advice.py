@@ -17,7 +17,6 @@ from physics.kick import to_launch_terms
 from physics.scenario import load
 from physics.solvers import solve
 
-pytestmark = pytest.mark.quick
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "assets" / "sessions" / "example.csv"
