@@ -20,7 +20,6 @@ from physics.flight import simulate
 from physics.player import load_player
 from physics.scenario import load
 
-
 REGENERATE = "the shipped kick is stale: regenerate it with `python tools/ship_kick.py`"
 
 
@@ -52,6 +51,15 @@ def test_the_shipped_kick_still_flies_as_recorded():
     r = evaluate(s, record.flight.kick, taker().scatter, n=opening.COPIES, seed=opening.SEED)
     assert abs(r.p_goal - record.robustness.p_goal) < 1e-12, REGENERATE
     assert r.shares == pytest.approx(record.robustness.shares, abs=1e-12), REGENERATE
+
+
+def test_the_default_scenario_given_by_its_path_opens_on_the_shipped_kick(tmp_path):
+    from physics.files import SCENARIOS_DIR
+
+    s = load(str(SCENARIOS_DIR / "default.json"))
+    found = opening.find(s, str(SCENARIOS_DIR / "default.json"), taker(),
+                         environ={"FREEKICK_CACHE": str(tmp_path)})
+    assert found is not None and found.source == "shipped"
 
 
 def test_the_key_follows_the_content_not_the_name():

@@ -10,13 +10,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from physics.coaching.session import his_kind_bounds, mean_kick, read_csv
 from physics.kick import to_launch_terms
 from physics.scenario import load
 from physics.solvers import solve
-
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "assets" / "sessions" / "example.csv"

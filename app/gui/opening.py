@@ -180,7 +180,10 @@ def cache_dir(environ: dict | None = None) -> Path:
 
 
 def shipped_path(scenario_name: str) -> Path:
-    return OPENING_DIR / f"{scenario_name}.json"
+    """Where a shipped scenario's record is (its name, not a path: a path's record is
+    found by its key)."""
+    name = scenario_name if scenario_name.isidentifier() else "_"
+    return OPENING_DIR / f"{name}.json"
 
 
 def cache_path(key: str, environ: dict | None = None) -> Path:
@@ -201,7 +204,11 @@ def find(s: Scenario, scenario_name: str, taker, generations: int | None = None,
     situation's, else the last run's cache, else None (the app solves). A record of
     another situation (a changed scenario file) or a torn one is never drawn."""
     key = situation_key(s, taker, generations)
-    for path, source in ((shipped_path(scenario_name), "shipped"),
+    # The scenario's own shipped record first; any other shipped one whose key is this
+    # situation's (the default scenario given by its path) will do as well.
+    named = shipped_path(scenario_name)
+    others = sorted(p for p in OPENING_DIR.glob("*.json") if p != named)
+    for path, source in ((named, "shipped"), *((p, "shipped") for p in others),
                          (cache_path(key, environ), "cache")):
         if not path.is_file():
             continue
