@@ -13,7 +13,7 @@ import viser
 
 pytestmark = pytest.mark.browser
 
-from browser_kit import ARGS, CHROMIUM, TMP_SHOTS  # noqa: E402
+from browser_kit import ARGS, CHROMIUM, TMP_SHOTS, new_client  # noqa: E402
 
 if not os.path.exists(CHROMIUM):
     pytest.skip("headless Chromium is missing: install it with `apt-get install -y chromium` "
@@ -50,13 +50,18 @@ LINE_JS = """(word) => { const e = [...document.querySelectorAll('li, h1, h2, h3
 
 
 @pytest.fixture(scope="module")
-def url():
+def served():
     from app.gui.main import build_app
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    build_app(server, "default", start=False)  # the shipped kick is drawn: no kernel
-    yield f"http://127.0.0.1:{server.get_port()}"
+    app = build_app(server, "default", start=False)  # the shipped kick is drawn: no kernel
+    yield app, f"http://127.0.0.1:{server.get_port()}"
     server.stop()
+
+
+@pytest.fixture(scope="module")
+def url(served):
+    return served[1]
 
 
 @pytest.fixture(scope="module")
@@ -91,41 +96,50 @@ def to_player(page):
     page.wait_for_timeout(1500)  # the panel's width and the card settle
 
 
-def test_the_coachs_controls_are_a_fingers_size_on_a_tablet(browser, url):
+@pytest.fixture(scope="module")
+def tablet(browser, url):
+    """One upright touch tablet for the file's two tablet tests (a page takes 10-30 s to
+    load here): the coach's screen first, then its player view."""
     context, page = touch_page(browser, url, TABLET)
-    try:
-        assert page.evaluate("matchMedia('(pointer: coarse)').matches")  # a touch screen
-        buttons = page.evaluate(BUTTONS_JS)
-        for name in ("Solve", "Stop", "Player view (this screen)"):
-            assert buttons[name][1] >= FINGER_PX, (name, buttons[name])
-        small = {k: v for k, v in buttons.items() if v[1] < FINGER_PX}
-        assert not small, small  # every visible button of the panel
-        c = page.evaluate(CONTROLS_JS)
-        assert c["checkboxes"] and min(c["checkboxes"]) >= FINGER_PX, c
-        assert c["thumbs"] and min(c["thumbs"]) >= FINGER_PX, c  # the thumb's hit area
-        assert c["inputs"] and min(c["inputs"]) >= FINGER_PX, c
-        page.screenshot(path=str(TMP_SHOTS / "touch_tablet_coach.png"))
-    finally:
-        context.close()
+    yield page
+    context.close()
 
 
-def test_the_tablets_player_view_does_not_scroll_sideways(browser, url):
-    context, page = touch_page(browser, url, TABLET)
-    try:
+def test_the_coachs_controls_are_a_fingers_size_on_a_tablet(tablet):
+    page = tablet
+    assert page.evaluate("matchMedia('(pointer: coarse)').matches")  # a touch screen
+    buttons = page.evaluate(BUTTONS_JS)
+    for name in ("Solve", "Stop", "Player view (this screen)"):
+        assert buttons[name][1] >= FINGER_PX, (name, buttons[name])
+    small = {k: v for k, v in buttons.items() if v[1] < FINGER_PX}
+    assert not small, small  # every visible button of the panel
+    c = page.evaluate(CONTROLS_JS)
+    assert c["checkboxes"] and min(c["checkboxes"]) >= FINGER_PX, c
+    assert c["thumbs"] and min(c["thumbs"]) >= FINGER_PX, c  # the thumb's hit area
+    assert c["inputs"] and min(c["inputs"]) >= FINGER_PX, c
+    page.screenshot(path=str(TMP_SHOTS / "touch_tablet_coach.png"))
+
+
+def test_the_tablets_player_view_does_not_scroll_sideways(tablet):
+    page = tablet
+    if "Replay" not in page.evaluate(BUTTONS_JS):
         to_player(page)
-        assert max(page.evaluate(SIDEWAYS_JS)) <= 0
-        buttons = page.evaluate(BUTTONS_JS)
-        assert "Solve" not in buttons and buttons["Replay"][1] >= 48
-        strike = page.evaluate(LINE_JS, "Strike")
-        assert strike is not None and strike[1] <= TABLET[1]
-        page.screenshot(path=str(TMP_SHOTS / "touch_tablet_player.png"))
-    finally:
-        context.close()
+    assert max(page.evaluate(SIDEWAYS_JS)) <= 0
+    buttons = page.evaluate(BUTTONS_JS)
+    assert "Solve" not in buttons and buttons["Replay"][1] >= 48
+    strike = page.evaluate(LINE_JS, "Strike")
+    assert strike is not None and strike[1] <= TABLET[1]
+    page.screenshot(path=str(TMP_SHOTS / "touch_tablet_player.png"))
 
 
-def test_a_phones_player_view_is_the_players_first_screen(browser, url):
+def test_a_phones_player_view_is_the_players_first_screen(browser, served):
+    from app.gui.framing import PHONE_WINDOW
+
+    app, url = served
+    known = set(app.server.get_clients())
     context, page = touch_page(browser, url, PHONE)
     try:
+        client = new_client(app.server, known)
         left, top, width, _ = page.evaluate(SHEET_JS)
         assert left == 0 and width == PHONE[0]  # the coach's sheet is the phone's width
         to_player(page)
@@ -139,6 +153,8 @@ def test_a_phones_player_view_is_the_players_first_screen(browser, url):
         assert title is not None and strike is not None
         assert top < title[0] and strike[1] <= PHONE[1]  # on the first screen, no scroll
         assert max(page.evaluate(SIDEWAYS_JS)) <= 0
+        # The scene is still framed above the sheet, which now holds the player's panel.
+        assert app.framing.window(client) == PHONE_WINDOW
         page.screenshot(path=str(TMP_SHOTS / "touch_phone_player.png"))
         # And back: the coach's controls return, the player's go.
         page.get_by_role("button", name="Coach view (this screen)").tap(timeout=30000)

@@ -219,7 +219,8 @@ class Screen:
     narrowed: bool = False  # the panel set to UPRIGHT_PANEL_PX (an upright canvas)
     docked: bool = False  # the canvas changed after that: a docked panel, not a phone's sheet
     points: np.ndarray | None = None  # the key points last framed
-    player: bool = False  # the player view: its own panel on the right
+    player: bool = False  # the player view: the player's controls in the panel
+    resized: bool = False  # the app set this screen's panel width (the player view)
     dots: object | None = None  # this screen's own cloud of the copies' crossings
     dot_distance: float = 0.0  # the camera's distance the dots were sized for
 
@@ -272,7 +273,7 @@ class Framing:
             return  # an orbit, not a new canvas: the coach's view is his
         sc.size = size
         aspect = size[0] / size[1]
-        if sc.narrowed and not sc.docked:
+        if (sc.narrowed or sc.resized) and not sc.docked:
             sc.docked = True  # the canvas answered the panel's width: a docked panel
         if not sc.player:
             # An upright tablet keeps the panel open, narrower: one screen shows the
@@ -373,10 +374,12 @@ class Framing:
 
     def window(self, client) -> tuple[float, float]:
         """The band of the canvas the situation is framed into: a phone's top, clear
-        of viser's bottom sheet; the whole canvas elsewhere (the player's screen and
-        the docked panel's canvas are already clear of their panels)."""
+        of viser's bottom sheet (the coach's or the player's, issue 29: the player's
+        controls are in it now); the whole canvas elsewhere (a docked panel's canvas
+        is already clear of it, and a landscape tablet's player canvas, 564 px beside
+        the player's 460 px, answered its width)."""
         sc = self.screen(client)
-        if sc is None or sc.player or sc.docked:
+        if sc is None or sc.docked:
             return (0.0, 1.0)
         try:
             cam = client.camera

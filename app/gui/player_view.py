@@ -311,6 +311,8 @@ class PlayerViews:
         # the one beside the coach's panel, upright even on a landscape tablet).
         sc = self.framing.screen(client)
         narrow = sc.narrowed if sc is not None else upright(client)
+        if sc is not None:
+            sc.resized = True  # a canvas that answers this width is beside a docked panel
         client.gui.main_panel.set_width(UPRIGHT_PANEL_PX if narrow else PANEL_WIDTH_PX)
         p = PlayerControls(None, status, card, picture, replay, slow, follow, behind, speed,
                            launch, aim, aim_side, spin, curl, add, coach_view,
