@@ -114,8 +114,12 @@ def check_framed(page, client, s) -> dict[str, float]:
     panels = page.evaluate(PANEL_RECTS_JS)
     left, top, right, bottom = canvas
     seen = report_camera(client)
-    # The canvas in the DOM is the one the report was made on (else it re-framed since).
-    assert abs((right - left) - seen.camera.image_width) <= 2, (canvas, REPORTS)
+    # The canvas in the DOM has the shape the report was made on (else it re-framed
+    # since). Its shape, not its size: viser renders at a lower resolution when the
+    # frame rate drops, and reports that (474 x 576 for a 632 x 768 canvas, measured).
+    shown = (right - left) / (bottom - top)
+    assert abs(shown - seen.camera.image_width / seen.camera.image_height) <= 0.01 * shown, \
+        (canvas, REPORTS)
     gaps = {}
     for name, pts in framed_points(s).items():
         uvz = project(seen, pts)

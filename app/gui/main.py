@@ -221,10 +221,15 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
         animator.start()
         if shown:
             worker.signal("opening")  # flown again once the kernels are ready
-        elif solve_at_start:
-            worker.request_solve()  # queued behind the warm-up; streams in when it runs
+        else:
+            worker.opened.set()
+            if solve_at_start:
+                worker.request_solve()  # queued behind the warm-up; streams in then
         if wait:
             worker.ready.wait()
+            # The drawn kick checked (its chance measured again): nothing of the start
+            # is still being written when the caller (a test) looks.
+            worker.opened.wait(START_SOLVE_WAIT_S)
             deadline = time.monotonic() + START_SOLVE_WAIT_S
             while time.monotonic() < deadline:
                 with state.lock:

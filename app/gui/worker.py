@@ -64,6 +64,7 @@ class Worker(threading.Thread):
         self.opening_key: str | None = None
         self.opening_version = -1
         self.opening = None
+        self.opened = threading.Event()  # the drawn opening kick flown again (or none)
 
     # -- called from any thread
     def signal(self, what: str) -> None:
@@ -203,18 +204,21 @@ class Worker(threading.Thread):
         (the physics changed since it was made) is replaced by a solve."""
         from app.gui.opening import same_flight
 
-        opening = self.opening
-        with self.state.lock:
-            s = self.state.scenario
-            current = self.state.version == self.opening_version
-        if opening is None or not current:
-            return
-        if not same_flight(simulate(s, opening.flight.kick), opening.flight):
-            print("freekick: the opening kick no longer flies as recorded; solving it",
-                  flush=True)
-            self.request_solve()
-            return
-        self.do_robustness()
+        try:
+            opening = self.opening
+            with self.state.lock:
+                s = self.state.scenario
+                current = self.state.version == self.opening_version
+            if opening is None or not current:
+                return
+            if not same_flight(simulate(s, opening.flight.kick), opening.flight):
+                print("freekick: the opening kick no longer flies as recorded; solving it",
+                      flush=True)
+                self.request_solve()
+                return
+            self.do_robustness()
+        finally:
+            self.opened.set()
 
     def cache_opening(self, s, result, version: int) -> None:
         """The opening situation solved with the app's first settings: kept as the next
