@@ -125,6 +125,11 @@ def test_the_first_screen_has_a_kick_its_card_and_the_chance_before_any_kernel()
         assert app.panels.solve_button.label == "Solve" and not app.panels.solve_button.disabled
         assert len(app.scene.best_line.points) > 10  # the flight is drawn
         assert app.state.robustness.p_goal == shipped.robustness.p_goal
+        # The exports name whose chance it is (the default taker's).
+        report = app.coaching.kick_report()
+        assert report["player"]["name"] == "league" and "robustness" in report
+        assert any("P(goal)" in line and "for league" in line
+                   for line in app.coaching.caption())
     finally:
         server.stop()
 

@@ -316,7 +316,9 @@ class CoachingPanel:
             best: Flight | None = self.state.best
             s = self.state.scenario
             r = self.state.robustness
-            player = self.state.player
+            # No player picked: the chance shown is the default taker's, named as his.
+            player = self.state.player or (self.state.default_taker if r is not None
+                                           else None)
             objective = self.state.objective
         if best is None:
             return None
@@ -372,7 +374,8 @@ class CoachingPanel:
             s = self.state.scenario
             r = self.state.robustness
             needle = self.state.needle_robustness
-            player = self.state.player
+            player = self.state.player or (self.state.default_taker if r is not None
+                                           else None)
             objective = self.state.objective
         if best is None:
             return [f"Situation: {rc.situation_words(s)}", "No solved kick yet."]

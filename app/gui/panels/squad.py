@@ -302,7 +302,9 @@ class SquadPanel:
             if best is None:
                 return
             player = self.state.player
-            r = self.state.robustness
+            # With no player picked the chance is the default taker's (the card's): not
+            # a squad player's, so not saved as one.
+            r = self.state.robustness if player is not None else None
             scenario = self.state.scenario
             objective = self.state.objective
             name = self.state.scenario_name
