@@ -291,9 +291,14 @@ class View:
                 strike["left_cm"] / 100, strike["up_cm"] / 100, s.ball_radius_m)
             self.panels.picture.visible = True
 
-    def show_robustness(self, r, needle, player) -> None:
+    def say_status(self, text: str) -> None:
+        """The line under Solve (the warm-up's progress, Ready)."""
+        self.panels.status.content = text
+
+    def show_robustness(self, r, needle, player, default: bool = False) -> None:
         """P(goal) under the player's scatter (on the card), how the misses go, and the
-        crossing cloud on the goal mouth."""
+        crossing cloud on the goal mouth. default: `player` is the default taker (none
+        is picked), and the card says so."""
         with self.server.atomic():
             if r is None:
                 self.scene.show_robustness(None, None, None)
@@ -304,8 +309,10 @@ class View:
             lo, hi = r.ci95
             s = r.shares
             share = {k: round(100 * v) for k, v in s.items()}
+            who = (f"a {rc.escape(player.name)} taker (no player picked: Ball & scenario > "
+                   "Player)" if default else rc.escape(player.name))
             lines = [
-                f"**Out of 100 tries like this by {rc.escape(player.name)}: {share['goal']} "
+                f"**Out of 100 tries like this by {who}: {share['goal']} "
                 f"score**, {share['saved']} saved by the keeper, {share['wall']} hit the wall, "
                 f"{share['over']} go over, {share['wide']} go wide, {share['frame']} hit the "
                 f"woodwork, {share['short']} fall short.",
@@ -328,12 +335,13 @@ class View:
             if self._card is not None and self.card_state == "final":
                 self.keep_card(self._scenario, self.last_flight, self._card_source,
                                **{**self._card_args, "robustness": r, "needle": needle,
-                                  "player": player})
+                                  "player": player, "default_player": default})
                 self.render_card("final")
             outline = r.ellipse.outline() if r.ellipse is not None else None
             self.scene.show_robustness(r.crossings_m, r.crossing_categories, outline)
 
-    def show_session(self, flown, errors) -> None:
+    def show_session(self, flown, errors, advice: str = "") -> None:
+        """advice: the best kick of any kind, when it scores more than his own kind's."""
         note = self.session_note
         drawn = flown[-MAX_DRAWN_KICKS:]
         with self.server.atomic():
@@ -350,12 +358,15 @@ class View:
                 lines.append(f"- the last {len(drawn)} are drawn; all {len(flown):,} are in "
                              "the goals, the spread and the exports")
             for f in flown[-6:]:
-                lines.append(f"- {rc.escape(f.kick.label)}: {f.flight.outcome}, miss "
-                             f"{f.flight.miss_m * 100:.0f} cm. To the optimum: "
-                             f"{rc.correction_words(f.correction)}")
+                said = "**goal**" if f.flight.scored else f.flight.outcome
+                lines.append(f"- {rc.escape(f.kick.label)}: {said}, "
+                             f"{f.flight.miss_m * 100:.0f} cm from the target. To his "
+                             f"optimum (his kind of kick): {rc.correction_words(f.correction)}")
             if len(flown) > 6:
                 lines.insert(1, f"- (the last 6 of {len(flown)})")
             stats = summary([f.kick for f in flown])
+            if advice:
+                lines.append(f"- {advice}")
             if len(flown) >= 2:
                 lines.append("- the session on average: " + rc.session_words(stats))
             for line, message in errors[:5]:
