@@ -20,7 +20,7 @@ from physics.flight import simulate
 from physics.player import load_player
 from physics.scenario import load
 
-REGENERATE = "the shipped kick is stale: regenerate it with `python tools/ship_kick.py`"
+REGENERATE = "the shipped kick is stale: regenerate it with `python benchmarks/ship_kick.py`"
 
 
 def taker():
@@ -29,7 +29,7 @@ def taker():
 
 def test_the_shipped_kick_is_the_default_scenarios():
     """Fails when assets/scenarios/default.json (or its ball, keeper or the taker)
-    changed since tools/ship_kick.py wrote the shipped kick."""
+    changed since benchmarks/ship_kick.py wrote the shipped kick."""
     s = load("default")
     record = opening.read(opening.shipped_path("default"), "shipped")
     assert record.key == opening.situation_key(s, taker()), REGENERATE

@@ -10,7 +10,7 @@ not the situation's is never drawn.
 
 Two places hold records:
 
-- shipped: `assets/opening/<scenario>.json`, written by `python tools/ship_kick.py`
+- shipped: `assets/opening/<scenario>.json`, written by `python benchmarks/ship_kick.py`
   and checked by tests/test_opening.py (which fails when the default scenario, or the
   physics that flies it, no longer gives the shipped kick);
 - the cache of the last run: `$FREEKICK_CACHE` (else `$XDG_CACHE_HOME/freekick`, else
@@ -249,7 +249,7 @@ def save_cache(opening: Opening, environ: dict | None = None) -> Path | None:
 
 def solve_opening(s: Scenario, taker, key: str, source: str = "shipped") -> Opening:
     """Solve the situation as the app's first solve does and measure the taker's
-    chance (the kernels run here: for tools/ship_kick.py and the tests)."""
+    chance (the kernels run here: for benchmarks/ship_kick.py and the tests)."""
     from physics.chance import evaluate
     from physics.solvers import budget_for, solve
 

@@ -20,6 +20,10 @@ def kick_summary(scenario: Scenario, flight: Flight) -> dict[str, Any]:
         # "t" and "end" beside them repeated each key (issue 29) and are gone.
         "t_s": flight.t_s,
         "end_m": [float(x) for x in flight.end_m],
+        # Horizontal metres from the strike to the first bounce (None: it did not
+        # bounce before it ended) and to where it ended (a miss ends at the line).
+        "carry_m": flight.carry_m,
+        "total_m": flight.total_m,
         "cost": flight.cost,
         "miss_cm": flight.miss_m * 100.0,
         "kick": [float(x) for x in kick.genes()],
@@ -52,6 +56,9 @@ def format_summary(summary: dict[str, Any]) -> str:
         f"outcome      {summary['outcome']}",
         f"flight time  {summary['t_s']:.3f} s",
         f"end point    ({end[0]:.3f}, {end[1]:.3f}, {end[2]:.3f}) m",
+        (f"carry        {summary['carry_m']:.1f} m to the first bounce, "
+         if summary.get("carry_m") is not None else "carry        no bounce, ")
+        + f"{summary.get('total_m', 0.0):.1f} m in all",
         f"cost (4.1)   {summary['cost']:.6g}",
         f"miss         {summary['miss_cm']:.2f} cm from the target",
         f"ball speed   {la['speed_mps']:.2f} m/s ({la['speed_kmh']:.1f} km/h)",

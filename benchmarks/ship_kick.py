@@ -2,7 +2,7 @@
 (app/gui/opening.py): the app draws it, with its card and the league taker's chance
 of scoring, the moment it starts, before any kernel is compiled.
 
-    python tools/ship_kick.py [--scenario default] [--check]
+    python benchmarks/ship_kick.py [--scenario default] [--check]
 
 Run it after changing assets/scenarios/default.json (or the physics that flies it):
 tests/test_opening.py fails until the shipped kick is this situation's again.
