@@ -98,6 +98,17 @@ def test_bad_rows_get_one_line_each_and_the_good_ones_are_kept():
     assert "6" in shots.ids and len(skipped) == 5
 
 
+def test_a_shots_file_names_lines_of_the_file_and_refuses_doubled_columns_and_extra_cells():
+    # A quoted id over two lines: the next row's line number counts lines, not rows.
+    text = ('id,lateral_m,distance_m,outcome\n"1",0,22,Goal\n"2\nx",0,22,Goal\n'
+            "3,0,22,Goal,extra\n4,1,25,Saved\n")
+    shots, skipped = D.parse(text, need_outcome=True)
+    assert shots.ids == ("1", "2\nx", "4")
+    assert skipped == ["line 5: 5 cells where the header names 4; skipped"]
+    with pytest.raises(D.ShotsError, match="'distance_m' twice"):
+        D.parse("id,lateral_m,distance_m,distance_m\n1,0,22,23\n")
+
+
 @settings(max_examples=200, deadline=None)
 @given(st.text(max_size=400))
 def test_any_text_is_read_or_refused_in_one_line(text):

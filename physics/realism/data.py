@@ -110,21 +110,41 @@ def parse(text: str, need_outcome: bool = False, source: str = "shots file"
 
 
 def _parse_rows(text: str, need_outcome: bool, source: str) -> tuple[Shots, list[str]]:
-    reader = csv.DictReader(io.StringIO(text, newline=""))
-    header = [(h or "").strip() for h in (reader.fieldnames or [])]
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        header = [h.strip() for h in next(reader)]
+    except StopIteration:
+        header = []
     need = (*REQUIRED, "outcome") if need_outcome else REQUIRED
     missing = [c for c in need if c not in header]
     if missing:
         raise ShotsError(f"{source} lacks column(s) {', '.join(missing)} "
                          f"(needs {', '.join(need)})")
-    reader.fieldnames = header
+    twice = sorted({h for h in header if h and header.count(h) > 1})
+    if twice:
+        raise ShotsError(f"{source} names the column {twice[0]!r} twice; one column each")
+
+    def rows():
+        """(line number of the row's first line in the file, the row as a dict);
+        a row with more cells than the header is refused in its own line."""
+        start = reader.line_num + 1
+        for cells in reader:
+            if cells and any(c.strip() for c in cells):
+                if len(cells) > len(header):
+                    yield start, None, len(cells)
+                else:
+                    yield start, dict(zip(header, cells, strict=False)), 0  # short: empty
+            start = reader.line_num + 1
+
     ids, seasons, lat, dist, out, takers, skipped = [], [], [], [], [], [], []
     ends_y, ends_z = [], []
     seen: set[str] = set()
-    for n, row in enumerate(reader, start=2):
+    for n, row, extra in rows():
         if len(ids) + len(skipped) >= MAX_ROWS:
             raise ShotsError(f"{source} has more than {MAX_ROWS:,} rows")
         try:
+            if row is None:
+                raise ValueError(f"{extra} cells where the header names {len(header)}")
             sid = (row.get("id") or "").strip()
             if not sid:
                 raise ValueError("id is empty")
