@@ -28,7 +28,7 @@ def corrections(s, kicks, optimum):
 
 
 def test_the_example_session_is_told_small_changes_towards_his_kind_of_kick():
-    s = load("default")
+    s = load("four-man")  # the wall the example session was kicked against
     kicks = read_csv(EXAMPLE.read_text()).kicks
     his = solve(s, "default", seed=0, report_copies=10,
                 bounds=his_kind_bounds(mean_kick(s, kicks), s.search.bounds()))
@@ -42,7 +42,7 @@ def test_the_example_session_is_told_small_changes_towards_his_kind_of_kick():
 
 
 def test_the_box_stays_inside_his_ranges():
-    s = load("default")
+    s = load("four-man")  # the wall the example session was kicked against
     kicks = read_csv(EXAMPLE.read_text()).kicks
     base = s.search.bounds()
     b = his_kind_bounds(mean_kick(s, kicks), base)
@@ -58,7 +58,8 @@ def test_the_box_stays_inside_his_ranges():
 
 
 def test_the_session_command_says_goal_distance_and_both_optima():
-    out = subprocess.run([sys.executable, "-m", "app.cli", "session", str(EXAMPLE)],
+    out = subprocess.run([sys.executable, "-m", "app.cli", "session", str(EXAMPLE),
+                          "--scenario", "four-man"],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     rows = [line for line in out.stdout.splitlines() if line.startswith("kick ")]
@@ -80,7 +81,8 @@ def test_the_apps_measured_kicks_are_corrected_towards_his_kind_of_kick():
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
-        app = build_app(server, "default")  # opens on the solved kick (a sidespin curler)
+        # The wall the example session was kicked against (the old four-man default).
+        app = build_app(server, "four-man")  # opens on the solved kick (a sidespin curler)
         app.coaching.import_csv("example.csv", EXAMPLE.read_bytes())
         t0 = time.monotonic()
         while len(app.state.flown) < 12 and time.monotonic() - t0 < 120:

@@ -193,16 +193,32 @@ def solve_block(base: Scenario, player: PlayerProfile, spots: list[tuple[float, 
     rows = []
     terms = None
     side = None
+    solved: dict[float, np.ndarray] = {}  # launch terms by y along this row of spots
     for spot in spots:
         # The standard wall covers the near post: it changes sides where the row crosses
-        # the middle, and the neighbour's kick is then no start at all.
+        # the middle, and the neighbour's kick is then no start at all. The model is
+        # left-right symmetric, so the mirror image of the spot across the middle, if
+        # the row has solved it, is (a cold start there once missed the kick its mirror
+        # found: 0.9 % against 10.2 %, tests/test_atlas.py).
         new_side = 1 if spot[1] > 0 else -1
         if new_side != side:
-            terms = None
+            terms = mirrored(solved.get(round(-spot[1], 6)))
         side = new_side
         row, terms = solve_spot(base, player, spot, seed, terms)
+        solved[round(spot[1], 6)] = terms
         rows.append(row)
     return rows
+
+
+def mirrored(terms: np.ndarray | None) -> np.ndarray | None:
+    """A kick's launch terms seen in a mirror across the goal's centre line: the aim's
+    and the spin axis' tilt's signs turn (the target mirrors with the wall)."""
+    if terms is None:
+        return None
+    out = np.array(terms, dtype=np.float64, copy=True)
+    out[2] = -out[2]
+    out[4] = -out[4]
+    return out
 
 
 # --------------------------------------------------------------------------- the store
