@@ -19,8 +19,8 @@ from app.cli.common import OneLineParser, UsageError
 # In the order `freekick --help` lists them; a module may add several commands
 # (realism: predict and calibrate; squad: players, history, backup; serve: serve
 # and demo, the two that start the app).
-COMMANDS = ("simulate", "solve", "robustness", "session", "atlas", "measure", "realism",
-            "squad", "serve")
+COMMANDS = ("simulate", "solve", "robustness", "session", "atlas", "defend", "measure",
+            "realism", "squad", "serve")
 # Options whose value may start with '-' (a kick's speed never does, but its
 # direction's first component usually does): argparse takes "-25,..." for an option.
 DASH_VALUE_OPTIONS = ("--kick",)
