@@ -15,6 +15,7 @@ from app.gui.panels.air import AirPanel
 from app.gui.panels.atlas import AtlasPanel
 from app.gui.panels.coaching import CoachingPanel
 from app.gui.panels.controls import ControlPanel
+from app.gui.panels.defend import DefendPanel
 from app.gui.panels.keeper import KeeperPanel
 from app.gui.player_view import PlayerViews
 from app.gui.scene import Scene
@@ -50,6 +51,7 @@ class App:
     solve_limit: RateLimit  # Solve presses per screen
     keeper: KeeperPanel  # Keeper & wall
     atlas_panel: AtlasPanel  # Atlas
+    defend: DefendPanel  # Defend: the wall and the keeper against a taker
     squad: object | None  # app.gui.panels.squad.SquadPanel, None without a database
     framing: Framing  # camera presets and the panel's place, per screen
     roles: Roles  # the player view and the coach's lock, enforced here
@@ -126,6 +128,7 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     keeper = KeeperPanel(server, state, worker, notify_client)
     controls.listeners.append(keeper.sync)  # a picked scenario brings its own keeper and wall
     atlas_panel = AtlasPanel(server, state, worker, notify_client)
+    defend_panel = DefendPanel(server, state, worker, notify_client, lambda: controls.players)
 
     def after_move() -> None:  # the worker moved the ball (an atlas tap)
         controls.sync_from_scenario()
@@ -184,6 +187,7 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     app = App(server=server, state=state, scene=scene, view=view, panels=panels,
               controls=controls, air=air, coaching=coaching, worker=worker, animator=animator,
               guard=guard, solve_limit=solve_limit, keeper=keeper, atlas_panel=atlas_panel,
+              defend=defend_panel,
               squad=squad_panel, framing=framing, roles=roles, player_views=player_views)
 
     @server.on_client_connect

@@ -387,6 +387,23 @@ class View:
                 strike["left_cm"] / 100, strike["up_cm"] / 100, s.ball_radius_m)
             self.panels.picture.visible = True
 
+    def show_defence_kick(self, s: Scenario, flight: Flight, words: str) -> None:
+        """The taker's best kick against the defence the Defend panel set, on the card
+        with the P(goal) before and after in words."""
+        summary = kick_summary(s, flight)
+        strike = summary["strike"]
+        with self.server.atomic():
+            self.scene.show_best(flight)
+            self.show_ghost(None)
+            self.panels.status.content = words
+            self.keep_card(s, flight, words)
+            self.render_card("final")
+            if self.details is not None:
+                self.details.content = rc.advanced_markdown(summary)
+            self.panels.picture.content = strike_svg(
+                strike["left_cm"] / 100, strike["up_cm"] / 100, s.ball_radius_m)
+            self.panels.picture.visible = True
+
     def clear_result(self) -> None:
         """No result for this situation: while a solve runs (a re-solve of a moved
         situation) the card says so, never "Press Solve"."""

@@ -72,6 +72,7 @@ class Worker(threading.Thread):
         # A video job reads this between frames and fit stages (Stop, Stop measuring).
         self.video_cancel = threading.Event()
         self.video_running = threading.Event()  # a clip is read or measured right now
+        self._defend_job: Callable[[], tuple | None] | None = None  # the Defend panel's
 
     # -- called from any thread
     def signal(self, what: str) -> None:
@@ -147,6 +148,28 @@ class Worker(threading.Thread):
             self.video_running.clear()
             release_memory()  # a 4K clip's frames: back to the system, not kept
 
+    def run_defend(self, job: Callable[[], tuple | None]) -> None:
+        """Search the defence (app/gui/panels/defend.py) on this thread: it solves on the
+        parallel kernels. The job returns (scenario, kick, words) to show, or None."""
+        with self._cond:
+            self._defend_job = job
+        self.signal("defend")
+
+    def do_defend(self) -> None:
+        with self._cond:
+            job, self._defend_job = self._defend_job, None
+        shown = job() if job is not None else None
+        if shown is None:
+            return
+        s, kick, words = shown
+        self._move_to(s)  # the wall and the keeper where the search put them
+        flight = simulate(s, kick)
+        with self.state.lock:
+            self.state.best = flight
+        self.view.show_defence_kick(s, flight, words)
+        self.state.show(flight)
+        self.do_robustness()
+
     def request_cancel(self) -> None:
         self.cancel.set()
         self.video_cancel.set()
@@ -178,7 +201,8 @@ class Worker(threading.Thread):
                 self._resolve_if_due()  # condition: request_solve takes the state's lock)
                 continue
             for what in ("scenario", "manual", "compare", "session", "robustness",
-                         "calibrate_ball", "video", "solve", "atlas_pick", "atlas", "demo"):
+                         "calibrate_ball", "video", "solve", "atlas_pick", "atlas", "demo",
+                         "defend"):
                 if what in flags:
                     try:
                         getattr(self, f"do_{what}")()

@@ -211,7 +211,7 @@ class Settings:
     wall_distance_m: float = WALL_DISTANCE_M
     seed: int = 0
     refine: int = 2  # wall sizes refined around
-    finalists: int = 3  # defences solved again with the full budget
+    finalists: int = 3  # wall sizes whose best defence is solved again with the full budget
     wall_steps_m: tuple[float, ...] = (-0.5, 0.5)  # the outer man moved in / out
     shade_steps_m: tuple[float, ...] = (-0.6, 0.6)  # the keeper's shade changed by
     depth_steps_m: tuple[float, ...] = (-0.4, 0.6)  # his depth changed by
@@ -220,6 +220,7 @@ class Settings:
     quick_evaluations: int = 600
     quick_generations: int = 15
     quick_copies: int = 1000
+    cross_copies: int = 400  # each quick answer against every kick found (the finals: 1000)
     # The finalists' answer: the solver's own defaults (None).
     final_evaluations: int | None = None
     final_generations: int | None = None
@@ -235,7 +236,7 @@ class Settings:
                               f"ball (Law 13) and at most {MAX_WALL_DISTANCE_M:g} m, got "
                               f"{self.wall_distance_m:g} m", "wall_distance_m")
         for name in ("refine", "finalists", "passes", "quick_evaluations",
-                     "quick_generations", "quick_copies"):
+                     "quick_generations", "quick_copies", "cross_copies"):
             if getattr(self, name) < 1:
                 raise DefendError(f"{name} must be at least 1")
 
@@ -378,9 +379,18 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
                     a = quick(move)
                     if a.p_goal < best.p_goal:
                         best = a
-        # 3. the finalists and the scenario's own defence, full budget, cross-examined
+        # Each answer cross-examined with every kick found: a quick solve that missed
+        # the exploit a neighbour's found does not flatter its defence.
+        for k, a in list(answers.items()):
+            answers[k] = _cross(apply(base, a.defence), a, kicks, player,
+                                settings.cross_copies, final=False)
+        # 3. the best of each of the best sizes, and the scenario's own defence, solved
+        # again with the full budget and cross-examined again
         ranked = sorted(answers.values(), key=lambda a: a.p_goal)
-        finalists = ranked[:settings.finalists]
+        per_size_best: dict[int, Answer] = {}
+        for a in ranked:
+            per_size_best.setdefault(a.defence.wall_players, a)
+        finalists = list(per_size_best.values())[:settings.finalists]
         guess_total[0] = solves[0] + len(finalists) + 1
         own_full = answer(base, None, final=True)
         finals = [own_full] + [answer(apply(base, a.defence), a.defence, final=True)
@@ -393,7 +403,7 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
         finals = []
         own_full = None
     finals = [_cross(base if i == 0 and own_full is not None else apply(base, a.defence),
-                     a, kicks, player) for i, a in enumerate(finals)]
+                     a, kicks, player, CROSS_COPIES) for i, a in enumerate(finals)]
     if own_full is not None:
         own, finals = finals[0], finals[1:]
     else:
@@ -436,9 +446,10 @@ def _moves(d: Defence, st: Settings, keeper: bool) -> list[Defence]:
     return [m for m in out if m.key() != d.key()]
 
 
-def _cross(s: Scenario, a: Answer, kicks: list[Kick], player: PlayerProfile) -> Answer:
+def _cross(s: Scenario, a: Answer, kicks: list[Kick], player: PlayerProfile, copies: int,
+           final: bool = True) -> Answer:
     """The taker's answer to s: the best of its own solve and every kick found against
-    any defence (each kick flown CROSS_COPIES times against s, on the report's seed)."""
+    any defence (each kick flown `copies` times against s, on one seed)."""
     best = a
     seen = set()
     for k in kicks:
@@ -446,7 +457,7 @@ def _cross(s: Scenario, a: Answer, kicks: list[Kick], player: PlayerProfile) -> 
         if g in seen or k is a.kick:
             continue
         seen.add(g)
-        r = evaluate(s, k, player.scatter, CROSS_COPIES, seed=7)
+        r = evaluate(s, k, player.scatter, copies, seed=7)
         if r.p_goal > best.p_goal:
             best = dataclasses.replace(a, p_goal=r.p_goal, ci95=tuple(r.ci95), kick=k)
-    return dataclasses.replace(best, final=True)
+    return dataclasses.replace(best, final=final)
