@@ -188,10 +188,12 @@ def wall_words(scenario: Scenario) -> str:
     if w is None:
         return "no wall"
     bx, by, _ = scenario.ball_position_m
-    # Which post it covers: the one its centre is nearer, as the ball sees it.
-    y_line = by + (w.center_xy[1] - by) * bx / max(bx - w.center_xy[0], 1e-9)
-    post = 1 if y_line > 0 else -1
-    return f"a {w.n_players}-man wall covering {post_words((bx, by), post)}"
+    # The post it covers: the one it leaves the smaller gap at, as the ball sees it (a
+    # long wall from the near post can have its centre past the middle).
+    side = open_side(scenario)
+    if side == 0.0:
+        return f"a {w.n_players}-man wall in the middle"
+    return f"a {w.n_players}-man wall covering {post_words((bx, by), int(-side))}"
 
 
 def defence_words(scenario: Scenario) -> str:
