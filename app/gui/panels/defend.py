@@ -36,6 +36,8 @@ def settings_for(search: str, max_wall: int) -> defend.Settings:
 def before_after_words(report: defend.Report, taker: str) -> str:
     """The card's words: the trade, and the P(goal) before and after."""
     r, own = report.recommended, report.own
+    if own.p_goal != own.p_goal:  # stopped before the own set-up was answered (NaN)
+        return f"Defend against {taker}, stopped early: {report.sentence()}."
     before = f"{100 * own.p_goal:.0f} %"
     after = f"{100 * r.p_goal:.0f} %"
     if r.defence is None:
