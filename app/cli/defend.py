@@ -143,8 +143,10 @@ def run_defend(args: argparse.Namespace) -> int:
     for a in report.runner_ups:
         print(f"runner-up    {a.words}: {pct(a)}")
     print("by wall size " + "; ".join(
-        f"{a.defence.wall_players or 'none'}: {100 * a.p_goal:.0f} %"
+        f"{a.defence.wall_players or 'none'}: {100 * a.p_goal:.0f} %{'*' if a.hidden else ''}"
         for a in report.by_wall_size))
+    if any(a.hidden for a in report.by_wall_size):
+        print("             (*: the wall hides the ball from the keeper, who starts later)")
     print(f"search       {report.evaluations} forgiving solves in {report.seconds:.0f} s")
     if out is not None:
         print(f"wrote        {out}")

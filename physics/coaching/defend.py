@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 from physics.chance import Robustness, evaluate
 from physics.keeper import open_side, start_y
+from physics.keeper import setup as keeper_setup
 from physics.kick import Kick
 from physics.pitch import GOAL_AREA_DEPTH_M, WALL_DISTANCE_M
 from physics.player import PlayerProfile
@@ -253,11 +254,14 @@ class Answer:
     kick: Kick
     final: bool = False  # solved with the full budget and cross-examined
     words: str = ""
+    hidden: bool = False  # the wall hides the ball from the keeper: he starts later
+
 
     def to_json(self) -> dict:
         d = None if self.defence is None else dataclasses.asdict(self.defence)
         return {"defence": d, "p_goal": self.p_goal, "ci95": list(self.ci95),
-                "final": self.final, "words": self.words, "kick": list(self.kick.genes())}
+                "final": self.final, "words": self.words, "hidden": self.hidden,
+                "kick": list(self.kick.genes())}
 
 
 @dataclass(frozen=True)
@@ -290,7 +294,8 @@ class Report:
             "own": self.own.to_json(),
             "runner_ups": [a.to_json() for a in self.runner_ups],
             "by_wall_size": [{"players": a.defence.wall_players, "p_goal": a.p_goal,
-                              "ci95": list(a.ci95), "final": a.final, "words": a.words}
+                              "ci95": list(a.ci95), "final": a.final, "words": a.words,
+                              "hidden": a.hidden}
                              for a in self.by_wall_size],
             "solves": self.evaluations, "seconds": self.seconds, "cancelled": self.cancelled,
         }
@@ -355,8 +360,8 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
             raise Cancelled
         kicks.append(r.kick)
         rob: Robustness = r.robustness
-        a = Answer(d, rob.p_goal, tuple(rob.ci95), r.kick,
-                   final, defence_words(s))
+        hidden = s.keeper is not None and keeper_setup(s, s.keeper).hidden
+        a = Answer(d, rob.p_goal, tuple(rob.ci95), r.kick, final, defence_words(s), hidden)
         tell()
         return a
 
