@@ -155,3 +155,23 @@ def test_from_a_poor_set_up_the_recommended_defence_cuts_the_best_kick(tmp_path)
     assert summary["recommended"]["p_goal"] < summary["own"]["p_goal"]
     sizes = [row["players"] for row in summary["by_wall_size"]]
     assert sizes == list(range(5))
+
+
+def test_the_scenarios_own_set_up_can_win(monkeypatch):
+    """A stand-in solver that scores least against the scenario's own defence (the keeper
+    with no offset set, the usual set-up): the search says to keep it."""
+    from physics.kick import Kick
+    from physics.player import load_player
+
+    base = load("default")
+    kick = Kick.from_genes([28.0, -0.98, 0.1, 0.15, 40.0, 0.0, 0.0, 1.0])
+    monkeypatch.setattr(D, "evaluate", lambda *a, **k: FakeResult(0.0, kick).robustness)
+
+    def fake_solve(s, method, seed, objective, player, **kw):
+        return FakeResult(0.1 if s.keeper.offset_m is None else 0.3, kick)
+
+    report = D.search(base, load_player("elite"), D.Settings(max_wall=4, refine=1),
+                      solver=fake_solve)
+    assert report.recommended.defence is None and report.scenario == base
+    assert report.sentence().startswith("keep your set-up")
+    assert json.dumps(report.to_json())

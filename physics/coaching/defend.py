@@ -279,7 +279,10 @@ class Report:
         """The trade in a coach's words."""
         r = self.recommended
         text = f"{r.words}: the best kick scores {100 * r.p_goal:.0f} %"
-        n = r.defence.wall_players
+        if r.defence is None:  # the scenario's own set-up won
+            text = f"keep your set-up ({text})"
+        n = r.defence.wall_players if r.defence is not None else (
+            0 if self.scenario.wall is None else self.scenario.wall.n_players)
         other = [a for a in self.by_wall_size if a.defence.wall_players == n + 1] or \
                 [a for a in self.by_wall_size if a.defence.wall_players == n - 1]
         if other:
@@ -433,7 +436,9 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
             per_size[n] = a
     return Report(recommended, own, runner_ups,
                   tuple(per_size[n] for n in sorted(per_size)),
-                  base if recommended.defence is None else apply(base, recommended.defence),
+                  # the caller's scenario (its own search ranges, not the taker's)
+                  scenario if recommended.defence is None
+                  else apply(scenario, recommended.defence),
                   solves[0], time.perf_counter() - t0, cancelled)
 
 
