@@ -5,7 +5,7 @@ the league taker; and, with --reference, the default search against the finer on
 (`--fine`) on the situations named.
 
     python benchmarks/defend.py [--takers elite,league] [--reference central,30m]
-        [--out benchmarks/defend_results.json]
+        [--out benchmarks/defend_results.json] [--occlusion 0]
 
 Each run is the command line a coach runs (python -m app.cli defend ... --json),
 on scenario files written to a temporary folder; the table printed is docs/defend.md's.
@@ -28,13 +28,20 @@ SITUATIONS = {  # name: the ball's spot (x out from the goal line, y across, m)
 }
 
 
-def situation_file(folder: Path, name: str, spot: tuple[float, float]) -> Path:
+def situation_file(folder: Path, name: str, spot: tuple[float, float],
+                   occlusion_s: float | None = None) -> Path:
+    import dataclasses
+
     from physics.realism.league import set_piece
     from physics.scenario import load
     from physics.setpiece import wall_players
 
     s = set_piece(load("default"), spot)
     s = s.replace(name=name.replace(" ", "-"), description=f"{name}, as the league sets it")
+    if occlusion_s is not None:  # the same keeper, the wall's occlusion delay changed
+        profile = dataclasses.replace(s.keeper.profile, occlusion_delay_s=occlusion_s,
+                                      name=f"{s.keeper.profile.name}-occlusion-{occlusion_s:g}")
+        s = s.replace(keeper=dataclasses.replace(s.keeper, profile=profile))
     path = folder / f"{s.name}.json"
     path.write_text(json.dumps(s.to_json(), indent=2))
     print(f"{name}: league set-up {s.wall.n_players if s.wall else 0}-man wall; the coaches' "
@@ -60,11 +67,13 @@ def main() -> None:
     ap.add_argument("--situations", default=",".join(SITUATIONS))
     ap.add_argument("--reference", default="", help="situations to search with --fine too")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--occlusion", type=float, default=None,
+                    help="the keeper's occlusion delay, s (default: his profile's 0.08)")
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name in [n for n in args.situations.split(",") if n]:
-            path = situation_file(Path(tmp), name, SITUATIONS[name])
+            path = situation_file(Path(tmp), name, SITUATIONS[name], args.occlusion)
             for taker in args.takers.split(","):
                 budgets = ["default"] + (["fine"] if name in args.reference.split(",")
                                          and taker == "elite" else [])

@@ -21,11 +21,21 @@ its budget (docs/defend.md measures it against a finer one):
    near post, the first man outside it; the keeper shaded his profile's way);
 2. around the best `refine` sizes, one pass of coordinate search: the other
    post, the wall's outer man further in or out, the keeper's shade and depth;
-3. the best `finalists` and the scenario's own defence solved again with the
-   full budget, and each cross-examined with every kick the search found
-   (`physics.chance.evaluate`): the taker's answer is the best of them, so a
-   defence is never credited with a kick the solver missed once but found
-   against a neighbour.
+3. every answer so far cross-examined with every kick the search found
+   (`physics.chance.evaluate`, `cross_copies` copies): the taker's answer is the
+   best of them, so a defence is never credited with a kick the quick solver
+   missed against it but found against a neighbour;
+4. the best defence of each of the best `finalists` wall sizes, and the
+   scenario's own defence, solved again with the solver's full budget and
+   cross-examined again (1,000 copies). The recommendation is the least of these
+   (the scenario's own set-up may win; its wall may not exceed `max_wall`).
+
+The taker's answer is a maximum over his kicks, each estimated from a sample, so
+it leans high (the winner's curse): it favours the defence over-estimating the
+taker, never the other way round.
+
+The wall's distance is that of its players' centres (the wall's mid-plane), as in
+physics/setpiece.py and the scenario files.
 """
 
 from __future__ import annotations
@@ -130,6 +140,21 @@ def place_wall(ball_xy: tuple[float, float], goal_width_m: float, players: int, 
                                yaw_deg=None)
 
 
+def centred_outside_m(scenario: Scenario, players: int, post: int, distance_m: float) -> float:
+    """The outer man's place (outside_post_m) that centres a wall of `players` on the
+    line from the ball to the middle of the goal: the wall the league stands in front
+    of a central kick. The wall's centre is linear in outside_post_m (place_wall)."""
+    bx, by, _ = scenario.ball_position_m
+    probe = [place_wall((bx, by), scenario.goal_width_m, players, post, o, distance_m,
+                        scenario.wall).center_xy for o in (0.0, 1.0)]
+    # Where the centre leaves the ball-to-middle line, as o moves: solve for zero.
+    side = [(cx - bx) * (0.0 - by) - (cy - by) * (0.0 - bx) for cx, cy in probe]
+    if abs(side[1] - side[0]) < 1e-12:
+        return OUTSIDE_POST_M
+    o = -side[0] / (side[1] - side[0])
+    return round(max(-3.0, min(3.0, o)), 2)
+
+
 def apply(scenario: Scenario, d: Defence) -> Scenario:
     """The scenario with defence d: its wall placed, its keeper started where d says."""
     bx, by, _ = scenario.ball_position_m
@@ -213,7 +238,7 @@ class Settings:
     max_wall: int = MAX_WALL_PLAYERS
     wall_distance_m: float = WALL_DISTANCE_M
     seed: int = 0
-    refine: int = 2  # wall sizes refined around
+    refine: int = 3  # wall sizes refined around
     finalists: int = 3  # wall sizes whose best defence is solved again with the full budget
     wall_steps_m: tuple[float, ...] = (-0.5, 0.5)  # the outer man moved in / out
     shade_steps_m: tuple[float, ...] = (-0.6, 0.6)  # the keeper's shade changed by
@@ -335,7 +360,7 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
     kicks: list[Kick] = []
     solves = [0]
     sizes = list(range(settings.max_wall + 1))
-    guess_total = [len(sizes) + settings.refine * 6 * settings.passes
+    guess_total = [len(sizes) + settings.refine * 8 * settings.passes
                    + settings.finalists + 1]
 
     def tell() -> None:
@@ -385,7 +410,7 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
         for n in by_size[:settings.refine]:
             best = quick(usual(base, n, settings.wall_distance_m))
             for _ in range(settings.passes):
-                for move in _moves(best.defence, settings, base.keeper is not None):
+                for move in _moves(best.defence, settings, base):
                     a = quick(move)
                     if a.p_goal < best.p_goal:
                         best = a
@@ -442,13 +467,18 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
                   solves[0], time.perf_counter() - t0, cancelled)
 
 
-def _moves(d: Defence, st: Settings, keeper: bool) -> list[Defence]:
-    """The neighbours of one coordinate-search step."""
+def _moves(d: Defence, st: Settings, base: Scenario) -> list[Defence]:
+    """The neighbours of one coordinate-search step: the other post, the wall centred
+    on the ball-to-goal line, its outer man moved in and out, the keeper's shade and
+    depth."""
+    keeper = base.keeper is not None
     out = []
     if d.wall_players:
         out.append(dataclasses.replace(d, wall_post=-d.wall_post))
-        out += [dataclasses.replace(d, wall_outside_post_m=d.wall_outside_post_m + s)
-                for s in st.wall_steps_m]
+        out.append(dataclasses.replace(d, wall_outside_post_m=centred_outside_m(
+            base, d.wall_players, d.wall_post, d.wall_distance_m)))
+        out += [dataclasses.replace(d, wall_outside_post_m=max(-3.0, min(
+            3.0, d.wall_outside_post_m + s))) for s in st.wall_steps_m]
     if keeper:
         out += [dataclasses.replace(d, keeper_shade_m=max(-3.0, min(3.0, d.keeper_shade_m + s)))
                 for s in st.shade_steps_m]
