@@ -170,7 +170,7 @@ def test_the_scenarios_own_set_up_can_win(monkeypatch):
     def fake_solve(s, method, seed, objective, player, **kw):
         return FakeResult(0.1 if s.keeper.offset_m is None else 0.3, kick)
 
-    report = D.search(base, load_player("elite"), D.Settings(max_wall=4, refine=1),
+    report = D.search(base, load_player("elite"), D.Settings(max_wall=6, refine=1),
                       solver=fake_solve)
     assert report.recommended.defence is None and report.scenario == base
     assert report.sentence().startswith("keep your set-up")

@@ -48,7 +48,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from physics.chance import Robustness, evaluate
-from physics.keeper import open_side, start_y
+from physics.keeper import open_side, start_y, wall_shadow_m
 from physics.keeper import setup as keeper_setup
 from physics.kick import Kick
 from physics.pitch import GOAL_AREA_DEPTH_M, WALL_DISTANCE_M
@@ -104,8 +104,8 @@ class Defence:
     def key(self) -> tuple:
         """Equal keys: the same defence on the pitch (the wall's place means nothing
         without a wall)."""
-        wall = ((self.wall_players, self.wall_post, round(self.wall_outside_post_m, 3))
-                if self.wall_players else (0,))
+        wall = ((self.wall_players, self.wall_post, round(self.wall_outside_post_m, 3),
+                 round(self.wall_distance_m, 3)) if self.wall_players else (0,))
         return (*wall, round(self.keeper_shade_m, 3), round(self.keeper_depth_m, 3))
 
 
@@ -180,7 +180,19 @@ def usual(scenario: Scenario, players: int, wall_distance_m: float = WALL_DISTAN
     bx, by, _ = scenario.ball_position_m
     return Defence(players, near_post((bx, by)), OUTSIDE_POST_M,
                    k.profile.shade_m if k is not None else 0.0,
-                   k.depth_m if k is not None else 1.0, wall_distance_m)
+                   k.depth_m if k is not None else 1.0,
+                   max(wall_distance_m, own_wall_distance_m(scenario)))
+
+
+def own_wall_distance_m(scenario: Scenario) -> float:
+    """How far the scenario's own wall's mid-plane stands from the ball (0: no wall)."""
+    w = scenario.wall
+    if w is None:
+        return 0.0
+    bx, by, _ = scenario.ball_position_m
+    n = w.normal_rad((bx, by))
+    return round(min(MAX_WALL_DISTANCE_M, (bx - w.center_xy[0]) * math.cos(n)
+                     + (by - w.center_xy[1]) * math.sin(n)), 2)
 
 
 # ----------------------------------------------------------------------- in words
@@ -217,9 +229,15 @@ def wall_words(scenario: Scenario) -> str:
     # The post it covers: the one it leaves the smaller gap at, as the ball sees it (a
     # long wall from the near post can have its centre past the middle).
     side = open_side(scenario)
+    far = own_wall_distance_m(scenario)
+    at = f" {far:.1f} m from the ball" if far > WALL_DISTANCE_M + 0.05 else ""
     if side == 0.0:
-        return f"a {w.n_players}-man wall in the middle"
-    return f"a {w.n_players}-man wall covering {post_words((bx, by), int(-side))}"
+        shadow = wall_shadow_m(scenario)
+        half = scenario.goal_width_m / 2
+        whole = shadow is not None and shadow[0] <= -half and shadow[1] >= half
+        where = "across the whole goal" if whole else "in the middle"
+        return f"a {w.n_players}-man wall {where}{at}"
+    return f"a {w.n_players}-man wall covering {post_words((bx, by), int(-side))}{at}"
 
 
 def defence_words(scenario: Scenario) -> str:
@@ -243,6 +261,9 @@ class Settings:
     wall_steps_m: tuple[float, ...] = (-0.5, 0.5)  # the outer man moved in / out
     shade_steps_m: tuple[float, ...] = (-0.6, 0.6)  # the keeper's shade changed by
     depth_steps_m: tuple[float, ...] = (-0.4, 0.6)  # his depth changed by
+    # The wall further from the ball (never nearer than wall_distance_m): further, the
+    # ball must dip more behind it; nearer, it hides more of the goal.
+    distance_steps_m: tuple[float, ...] = (-0.3, 0.5)
     passes: int = 1  # coordinate-search passes
     # The quick answer of steps 1-2 (needle evaluations, forgiving generations, copies).
     quick_evaluations: int = 600
@@ -360,7 +381,7 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
     kicks: list[Kick] = []
     solves = [0]
     sizes = list(range(settings.max_wall + 1))
-    guess_total = [len(sizes) + settings.refine * 8 * settings.passes
+    guess_total = [len(sizes) + settings.refine * 10 * settings.passes
                    + settings.finalists + 1]
 
     def tell() -> None:
@@ -479,6 +500,8 @@ def _moves(d: Defence, st: Settings, base: Scenario) -> list[Defence]:
             base, d.wall_players, d.wall_post, d.wall_distance_m)))
         out += [dataclasses.replace(d, wall_outside_post_m=max(-3.0, min(
             3.0, d.wall_outside_post_m + s))) for s in st.wall_steps_m]
+        out += [dataclasses.replace(d, wall_distance_m=round(min(MAX_WALL_DISTANCE_M, max(
+            st.wall_distance_m, d.wall_distance_m + s)), 2)) for s in st.distance_steps_m]
     if keeper:
         out += [dataclasses.replace(d, keeper_shade_m=max(-3.0, min(3.0, d.keeper_shade_m + s)))
                 for s in st.shade_steps_m]
