@@ -38,11 +38,11 @@ def add_parser(sub) -> None:
                    "default 9.15)")
     p.add_argument("--seed", type=int_in(0, MAX_SEED), default=0, help="the solver's seed")
     p.add_argument("--quick", action="store_true",
-                   help="a smaller search: sizes 0 to --max-wall and one refinement, "
-                   "about a quarter of the default's time")
+                   help="a smaller search: every size, one refined and two finalised "
+                   "(about half the default's solves; docs/defend.md)")
     p.add_argument("--fine", action="store_true",
-                   help="a finer search (the reference of docs/defend.md; several times "
-                   "the default's time)")
+                   help="a finer search (the reference of docs/defend.md; about three "
+                   "times the default's solves)")
     p.add_argument("--out", metavar="FILE",
                    help="write a scenario file with the recommended defence")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -60,7 +60,7 @@ def settings_for(args: argparse.Namespace):
         raise UsageError("--quick and --fine are two budgets: give one")
     kw: dict = {}
     if args.quick:
-        kw = dict(refine=1, finalists=2, wall_steps_m=(), depth_steps_m=())
+        kw = dict(refine=1, finalists=2, wall_steps_m=(), depth_steps_m=())  # as the panel's
     if args.fine:
         kw = dict(refine=4, finalists=4, passes=2, wall_steps_m=(-0.5, 0.5, 1.0),
                   shade_steps_m=(-0.6, -0.3, 0.3, 0.6), depth_steps_m=(-0.4, 0.3, 0.6))

@@ -21,7 +21,7 @@ from app.gui.state import AppState
 from app.gui.worker import Worker
 from physics.coaching import defend
 
-SEARCHES = {"quick (about 30 s)": "quick", "standard (about 1-2 min)": "standard"}
+SEARCHES = {"quick (about a minute)": "quick", "standard (about 2 minutes)": "standard"}
 WALLS = [str(n) for n in range(defend.MAX_WALL_PLAYERS, -1, -1)]
 
 
