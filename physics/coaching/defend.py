@@ -320,6 +320,7 @@ class Report:
     evaluations: int  # forgiving solves run
     seconds: float
     cancelled: bool = False
+    max_wall: int = MAX_WALL_PLAYERS  # the largest wall the coach would give
 
     def sentence(self) -> str:
         """The trade in a coach's words."""
@@ -485,7 +486,7 @@ def search(scenario: Scenario, player: PlayerProfile, settings: Settings = Setti
                   # the caller's scenario (its own search ranges, not the taker's)
                   scenario if recommended.defence is None
                   else apply(scenario, recommended.defence),
-                  solves[0], time.perf_counter() - t0, cancelled)
+                  solves[0], time.perf_counter() - t0, cancelled, settings.max_wall)
 
 
 def _moves(d: Defence, st: Settings, base: Scenario) -> list[Defence]:

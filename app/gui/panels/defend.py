@@ -43,8 +43,12 @@ def before_after_words(report: defend.Report, taker: str) -> str:
     if r.defence is None:
         return (f"Defend against {taker}: keep your set-up ({own.words}); his best kick "
                 f"scores {before} against it, and no other set-up tried does better.")
-    return (f"Defend against {taker}: {report.sentence()}. Before: {own.words}, his best "
-            f"kick scored {before}; now {after}.")
+    text = (f"Defend against {taker}: {report.sentence()}. Before: {own.words}, his best "
+            f"kick scored {before}; now {after}")
+    if r.p_goal > own.p_goal:  # the own set-up was better, but it uses more men than allowed
+        text += (f", more than against your set-up, whose wall has more men than the "
+                 f"{report.max_wall} you allow")
+    return text + "."
 
 
 class DefendPanel:
