@@ -73,6 +73,16 @@ class Worker(threading.Thread):
         self.video_cancel = threading.Event()
         self.video_running = threading.Event()  # a clip is read or measured right now
         self._defend_job: Callable[[], tuple | None] | None = None  # the Defend panel's
+        # Compile the kernels in a child process (app/gui/warmup.py) so that the server
+        # stays free to draw meanwhile; `freekick serve` sets it, in-process tests need not.
+        self.warm_in_child = False
+        self.warm_started = 0.0  # time.monotonic() when the warm-up began
+        # The opening situation (app/gui/opening.py): its key and version, and the
+        # record drawn for it before the kernels were ready (None: it is solved).
+        self.opening_key: str | None = None
+        self.opening_version = -1
+        self.opening = None
+        self.opened = threading.Event()  # the drawn opening kick flown again (or none)
 
     # -- called from any thread
     def signal(self, what: str) -> None:
@@ -182,8 +192,17 @@ class Worker(threading.Thread):
 
     # -- the worker thread
     def run(self) -> None:
-        self.warm_up()
+        self.warm_started = time.monotonic()
+        self.say_warming(0.0)
+        if self.warm_in_child:
+            from app.gui.warmup import warm_in_child
+
+            warm_in_child(self.say_warming, stopped=lambda: self._stopped)
+        self.warm_up()  # after the child: loads the compiled kernels in a second or two
         self.ready.set()
+        with self.state.lock:
+            queued = self.state.solving
+        self.view.say_status("Solving..." if queued else "Ready.")
         while True:
             with self._cond:
                 while not self._flags and not self._stopped:
@@ -200,7 +219,7 @@ class Worker(threading.Thread):
             if not flags:  # quiet long enough: solve the moved situation (outside the
                 self._resolve_if_due()  # condition: request_solve takes the state's lock)
                 continue
-            for what in ("scenario", "manual", "compare", "session", "robustness",
+            for what in ("opening", "scenario", "manual", "compare", "session", "robustness",
                          "calibrate_ball", "video", "solve", "atlas_pick", "atlas", "demo",
                          "defend"):
                 if what in flags:
@@ -212,12 +231,65 @@ class Worker(threading.Thread):
                         self.finish_solve()
             self._resolve_if_due()
 
+    def say_warming(self, elapsed_s: float) -> None:
+        """The panel's words while the kernels compile, with a Solve queued meanwhile."""
+        from app.gui.warmup import FIRST_START_WORDS
+
+        with self.state.lock:
+            queued = self.state.solving
+        so_far = f" ({elapsed_s:.0f} s so far)" if elapsed_s >= 1 else ""
+        text = f"Getting the solver ready: {FIRST_START_WORDS}{so_far}."
+        if queued:
+            text += " **Solve is queued**: it starts as soon as the solver is ready."
+        elif self.opening is not None:
+            text += " The kick shown is this situation's solved kick."
+        self.view.say_status(text)
+
     def warm_up(self) -> None:
         """Compile (or load from numba's cache) every kernel before a user waits."""
-        s = self.state.scenario
-        for method in ("default", "paper"):
-            solve(s, method, seed=0, generations=3)
-        simulate(s, solve(s, "default", seed=0, generations=2).kick)
+        from app.gui.warmup import warm_kernels
+
+        warm_kernels(self.state.scenario)
+
+    def do_opening(self) -> None:
+        """The kick drawn at start (app/gui/opening.py), flown again now that the kernels
+        are ready: the same flight keeps it (its chance measured again), another one
+        (the physics changed since it was made) is replaced by a solve."""
+        from app.gui.opening import same_flight
+
+        try:
+            opening = self.opening
+            with self.state.lock:
+                s = self.state.scenario
+                current = self.state.version == self.opening_version
+            if opening is None or not current:
+                return
+            if not same_flight(simulate(s, opening.flight.kick), opening.flight):
+                print("freekick: the opening kick no longer flies as recorded; solving it",
+                      flush=True)
+                self.request_solve()
+                return
+            self.do_robustness()
+        finally:
+            self.opened.set()
+
+    def cache_opening(self, s, result, version: int) -> None:
+        """The opening situation solved with the app's first settings: kept as the next
+        start's opening kick (app/gui/opening.py)."""
+        from app.gui.opening import METHOD, SEED, Opening, save_cache
+
+        with self.state.lock:
+            plain = (self.opening_key is not None and version == self.opening_version
+                     and self.state.version == version and self.state.player is None
+                     and self.state.objective == "needle" and self.state.method == METHOD
+                     and self.state.seed == SEED and self.state.ranges == "scenario"
+                     and self.state.generations == s.ga.generations)
+            r = self.state.robustness
+        if not plain or "cancelled" in result.stop_reasons or self._demo_solve:
+            return
+        save_cache(Opening(key=self.opening_key, flight=result.flight, robustness=r,
+                           seconds=result.seconds, evaluations=result.evaluations,
+                           generations=result.generations, source="cache"))
 
     def do_scenario(self) -> None:
         with self.state.lock:
@@ -231,7 +303,8 @@ class Worker(threading.Thread):
         """The best kick's chance of scoring under the picked player's scatter."""
         with self.state.lock:
             s = self.state.solve_scenario()
-            player = self.state.player
+            # No player picked: the default taker (the league's), named as such.
+            player = self.state.player or self.state.default_taker
             best = self.state.best
             seed = self.state.seed
             version = self.state.version
@@ -246,7 +319,8 @@ class Worker(threading.Thread):
                 return
             self.state.robustness = r
             needle = self.state.needle_robustness
-        self.view.show_robustness(r, needle, player)
+            default = self.state.player is None
+        self.view.show_robustness(r, needle, player, default)
 
     def do_session(self) -> None:
         """Fly the measured kicks and compare each with the best kick."""
@@ -255,12 +329,49 @@ class Worker(threading.Thread):
             kicks = list(self.state.measured)
             errors = list(self.state.session_errors)
             best = self.state.best
-        flown = fly_session(s, Session(kicks, errors), best.kick if best is not None else None)
+        optimum, note = (self.his_optimum(s, kicks, best.kick) if best is not None and kicks
+                         else (None, ""))
+        flown = fly_session(s, Session(kicks, errors), optimum)
         # Drawn before it is stored, so whoever sees the new state.flown (an export, a test)
         # also finds the panel already saying it.
-        self.view.show_session(flown, errors)
+        self.view.show_session(flown, errors, note)
         with self.state.lock:
             self.state.flown = flown
+
+    def his_optimum(self, s, kicks, best):
+        """The optimum of the player's own kind of kick (physics/coaching/session.py): a
+        solve in a box around his mean kick, against the same wall and keeper, and a
+        note on the solved kick (`best`, of any kind) when it scores more by a margin;
+        solved again only when the situation, the ranges or the session changed."""
+        from app.gui.card import kind_of_kick
+        from physics.coaching.session import BETTER_BY, his_kind_bounds, mean_kick
+        from physics.kick import to_launch_terms
+
+        with self.state.lock:
+            base = self.state.search_bounds()
+            seed = self.state.seed
+            taker = self.state.player or self.state.default_taker
+        # The kicks and the kick by identity (the state keeps the same objects), the
+        # scenario too: the cache holds them, so their ids stay theirs.
+        key = (tuple(id(k) for k in kicks), id(best), base.tobytes(), seed)
+        cached = getattr(self, "_his_optimum", None)
+        if cached is not None and cached[0] is s and cached[1] == key:
+            return cached[3], cached[4]
+        bounds = his_kind_bounds(mean_kick(s, kicks), base)
+        kick = solve(s, "default", seed=seed, bounds=bounds, report_copies=10).kick
+        note = ""
+        if taker is not None:
+            p_his = evaluate(s, kick, taker.scatter, n=ROBUSTNESS_COPIES, seed=seed).p_goal
+            p_best = evaluate(s, best, taker.scatter, n=ROBUSTNESS_COPIES, seed=seed).p_goal
+            if p_best - p_his >= BETTER_BY:
+                t = to_launch_terms(best, s.ball_position_m, s.target_m)
+                kind, curl = kind_of_kick(t.spin_rpm, t.axis_tilt_deg)
+                note = (f"A {kind}{f' ({curl})' if curl else ''} scores more from here: the "
+                        f"solved kick, {t.speed_kmh:.0f} km/h, {t.spin_rpm:.0f} rpm, scores "
+                        f"{100 * p_best:.0f} % for {taker.name} against {100 * p_his:.0f} % "
+                        "for the best kick of his own kind.")
+        self._his_optimum = (s, key, (list(kicks), best), kick, note)
+        return kick, note
 
     def do_manual(self) -> None:
         if self.fly_manual():
@@ -362,6 +473,7 @@ class Worker(threading.Thread):
         self.do_compare()
         self.do_robustness()
         self.do_session()
+        self.cache_opening(s, result, version)
         for listener in ([] if self._demo_solve else self.solved_listeners):
             # e.g. the squad database's recorder (a demo's live solve is not a session's)
             try:
