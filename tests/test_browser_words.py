@@ -164,9 +164,9 @@ def test_a_bad_typed_value_says_the_limit_and_the_field_shows_the_value_used(liv
     box.press("Enter")
     page.wait_for_function("document.body.innerText.includes("
                            "'1 m is below the least, 3 m; using 9.55 m')", timeout=20000)
-    assert app.state.wall_layout.distance_m == pytest.approx(9.15)
-    wait_until(lambda: box.input_value() == "9.15", 10)
-    assert box.input_value() == "9.15"
+    assert app.state.wall_layout.distance_m == pytest.approx(9.55)  # the default's wall
+    wait_until(lambda: box.input_value() == "9.55", 10)
+    assert box.input_value() == "9.55"
 
 
 def test_a_20000_row_csv_is_refused_with_a_message_and_the_page_stays_light(live, tmp_path):

@@ -65,7 +65,8 @@ def test_the_session_command_says_goal_distance_and_both_optima():
     rows = [line for line in out.stdout.splitlines() if line.startswith("kick ")]
     assert len(rows) == 12
     goals = [r for r in rows if " GOAL " in r]
-    assert len(goals) == 9 and all("cm from the target; to his optimum:" in r for r in rows)
+    # 7 of the 12 score against the four-man wall and the issue-28 keeper (9 before it).
+    assert len(goals) == 7 and all("cm from the target; to his optimum:" in r for r in rows)
     assert " miss " not in out.stdout
     assert "his optimum  dipper" in out.stdout  # his kind: topspin-heavy, as his kicks
     also = [line for line in out.stdout.splitlines() if line.startswith("also ")]
@@ -88,7 +89,7 @@ def test_the_apps_measured_kicks_are_corrected_towards_his_kind_of_kick():
         while len(app.state.flown) < 12 and time.monotonic() - t0 < 120:
             time.sleep(0.1)
         note = app.coaching.c.note.content
-        assert "**12 measured kicks, 9 goals**" in note
+        assert "**12 measured kicks, 7 goals**" in note  # 9 before the issue-28 keeper
         assert "**goal**, " in note and "cm from the target. To his optimum" in note
         assert "scores more from here" in note and "for the best kick of his own kind" in note
         s = app.state.scenario
