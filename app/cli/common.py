@@ -90,9 +90,9 @@ def add_time_limit_argument(parser: argparse.ArgumentParser) -> None:
                              f"(default {DEFAULT_TIME_LIMIT_S:g}, at most {MAX_TIME_LIMIT_S:g})")
 
 
-def parse_kick(text: str) -> Kick:
-    from physics.kick import Kick, KickError
-
+def kick_numbers(text: str) -> list[float]:
+    """--kick's eight finite numbers, or one UsageError line (no model import: it is
+    checked before the heavy imports too)."""
     parts = [x.strip() for x in text.split(",")]
     if len(parts) != 8:
         raise UsageError(f"--kick needs 8 comma-separated numbers s,n1,n2,n3,w,a1,a2,a3; "
@@ -103,6 +103,13 @@ def parse_kick(text: str) -> Kick:
         raise UsageError(f"--kick must be numbers, got {short(text)}") from None
     if not all(math.isfinite(g) for g in genes):
         raise UsageError("--kick must be finite numbers (no nan or inf)")
+    return genes
+
+
+def parse_kick(text: str) -> Kick:
+    from physics.kick import Kick, KickError
+
+    genes = kick_numbers(text)
     if not 0 < genes[0] <= limits.KICK_MAX_SPEED_MPS:
         raise UsageError(f"--kick: the speed s must lie in (0, {limits.KICK_MAX_SPEED_MPS:g}] "
                          f"m/s, got {genes[0]:g}")
@@ -206,16 +213,7 @@ def precheck(args: argparse.Namespace) -> None:
 
     kick = getattr(args, "kick", None)
     if isinstance(kick, str):
-        parts = [x.strip() for x in kick.split(",")]
-        if len(parts) != 8:
-            raise UsageError(f"--kick needs 8 comma-separated numbers s,n1,n2,n3,w,a1,a2,a3; "
-                             f"got {len(parts)}")
-        try:
-            genes = [float(x) for x in parts]
-        except ValueError:
-            raise UsageError(f"--kick must be numbers, got {short(kick)}") from None
-        if not all(math.isfinite(g) for g in genes):
-            raise UsageError("--kick must be finite numbers (no nan or inf)")
+        kick_numbers(kick)
     for flag, kind, folder in (("scenario", "scenario", SCENARIOS_DIR),
                                ("player", "player profile", PLAYERS_DIR)):
         name = getattr(args, flag, None)

@@ -381,33 +381,27 @@ class View:
 
     def show_atlas_kick(self, s: Scenario, flight: Flight, row: dict) -> None:
         """The kick of a tapped atlas spot, in the result panel."""
-        summary = kick_summary(s, flight)
-        strike = summary["strike"]
         side = "left" if row["y_m"] < 0 else "right"
-        with self.server.atomic():
-            self.scene.show_best(flight)
-            self.show_ghost(None)
-            self.panels.status.content = (
-                f"Atlas spot {row['x_m']:.0f} m out, {abs(row['y_m']):.0f} m {side}: "
-                f"P(goal) {100 * row['p_goal']:.0f} % with its most forgiving kick")
-            self.keep_card(s, flight, "From the atlas")
-            self.render_card("final")
-            if self.details is not None:
-                self.details.content = rc.advanced_markdown(summary)
-            self.panels.picture.content = strike_svg(
-                strike["left_cm"] / 100, strike["up_cm"] / 100, s.ball_radius_m)
-            self.panels.picture.visible = True
+        self._show_kick(s, flight,
+                        f"Atlas spot {row['x_m']:.0f} m out, {abs(row['y_m']):.0f} m {side}: "
+                        f"P(goal) {100 * row['p_goal']:.0f} % with its most forgiving kick",
+                        "From the atlas")
 
     def show_defence_kick(self, s: Scenario, flight: Flight, words: str) -> None:
         """The taker's best kick against the defence the Defend panel set, on the card
         with the P(goal) before and after in words."""
+        self._show_kick(s, flight, words, words)
+
+    def _show_kick(self, s: Scenario, flight: Flight, status: str, label: str) -> None:
+        """A kick shown as the result (the atlas's or the defence's): the scene, the
+        status line, the card, the Advanced numbers and the picture of the strike."""
         summary = kick_summary(s, flight)
         strike = summary["strike"]
         with self.server.atomic():
             self.scene.show_best(flight)
             self.show_ghost(None)
-            self.panels.status.content = words
-            self.keep_card(s, flight, words)
+            self.panels.status.content = status
+            self.keep_card(s, flight, label)
             self.render_card("final")
             if self.details is not None:
                 self.details.content = rc.advanced_markdown(summary)

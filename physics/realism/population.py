@@ -108,11 +108,6 @@ PROPOSAL = Scatter(speed_mps=3.5, launch_deg=5.5, azimuth_deg=3.5, spin_rpm=50.0
 # varies in spin (a knuckle ball is not a perfect one): 50 rpm, an estimate, held
 # in every fit; on top of it the spread grows in proportion to the spin.
 SPIN_FLOOR_RPM = 50.0
-# The base spread a `scale` multiplies (a player relative to the league: the
-# league's fitted scatter is BASE times its scale 1): an older fit's shape,
-# kept for the command line's --scale.
-BASE_SCATTER = Scatter(speed_mps=1.5, launch_deg=2.0, azimuth_deg=2.0, spin_rpm=90.0,
-                       tilt_deg=10.0)
 # Grid nodes: metres out from the goal line, and |across| from its centre.
 DISTANCES_M = (16.0, 18.5, 21.0, 23.5, 26.0, 29.0, 32.0, 36.0, 42.0)
 ACROSS_M = (0.0, 3.0, 6.0, 9.0, 13.0, 17.0, 22.0, 28.0)
@@ -336,11 +331,6 @@ def fine_classes(scenario: Scenario, outcomes: np.ndarray, ends_m: np.ndarray) -
     return out
 
 
-def to_class(scenario: Scenario, outcomes: np.ndarray, ends_m: np.ndarray) -> np.ndarray:
-    """The five classes of each copy (before the keeper: a goal is a goal)."""
-    return FINE_TO_CLASS[fine_classes(scenario, outcomes, ends_m)]
-
-
 @dataclass
 class Flown:
     """The grid flown under one scatter: per spot and candidate, each copy's fine
@@ -352,10 +342,6 @@ class Flown:
     spins_rpm: np.ndarray  # (spots, kinds) each candidate's spin
     goal_rows: np.ndarray  # (g, P_COLS) path rows of the would-be goals
     goal_index: np.ndarray  # (g, 3) spot, kind, copy of each
-
-    @property
-    def n(self) -> int:
-        return len(self.normals)
 
 
 def fly_grid(grid: Grid, scatter: Scatter, n: int, seed: int = 0,
@@ -553,11 +539,6 @@ def shot_probs(spot_probs: np.ndarray, weights: np.ndarray, index: np.ndarray) -
     """(n, F) each shot's probabilities from its spot's neighbours, smoothed by EPS."""
     p = np.einsum("nk,nkc->nc", weights, spot_probs[index])
     return (1.0 - EPS) * p + EPS / p.shape[-1]
-
-
-def log_likelihood(p: np.ndarray, shots: Shots) -> float:
-    """Sum over shots of log P(its outcome), p (n, 5)."""
-    return float(np.sum(np.log(p[np.arange(len(shots)), shots.outcome])))
 
 
 def masked_log_likelihood(p_fine: np.ndarray, mask: np.ndarray) -> np.ndarray:
