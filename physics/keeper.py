@@ -381,6 +381,9 @@ class Judgement:
     p_save: np.ndarray | None = None
 
 
+MISSED_M = -1e3  # the margin of a row not tracked: far outside any reach (no save)
+
+
 def keeper_vector(st: Setup, scenario) -> np.ndarray:
     """The plain array physics/core/tracking.py reads for this keeper in this scenario."""
     pr = st.profile
@@ -418,19 +421,29 @@ def paths(genes: np.ndarray, ends_m: np.ndarray, times_s: np.ndarray,
 
 def judge(st: Setup, scenario, genes: np.ndarray, scoring: np.ndarray, ends_m: np.ndarray,
           times_s: np.ndarray, velocities_mps: np.ndarray,
-          bounce: dict | None = None, draws: np.ndarray | float = 0.5) -> Judgement:
+          bounce: dict | None = None, draws: np.ndarray | float = 0.5,
+          only: np.ndarray | None = None) -> Judgement:
     """Whether the keeper, tracking each ball (physics/core/tracking.py), stops the
     flights that reached the goal line at ends_m (at times_s, with
     velocities_mps); only rows with `scoring` can be saved. Each row's P(save)
     is his profile's `save_probability` of its margin; a row is `saved` where
     that exceeds its draw (uniforms in [0, 1), or 0.5: saved when he more
-    likely than not gets to it)."""
+    likely than not gets to it).
+
+    `only` (a mask): track those rows alone; the others get a margin far outside
+    his reach (MISSED_M: no save) and no read. The forgiving search asks for the
+    rows that can count, since tracking costs about what the flight did."""
     rows = paths(genes, ends_m, times_s, velocities_mps, bounce)
-    results = np.empty((len(rows), 4))
+    results = np.zeros((len(rows), 4))
+    results[:, 0] = MISSED_M
+    index = np.arange(len(rows)) if only is None else np.flatnonzero(only)
+    picked = np.ascontiguousarray(rows[index])
+    found = np.empty((len(picked), 4))
     # In parallel, from the thread that flies the batch (the worker or a command):
     # the same discipline as physics.core.kernels.fly_batch, never two threads at once.
-    T.track_many(keeper_vector(st, scenario)[None, :], np.zeros(len(rows), dtype=np.int64),
-                 rows, results)
+    T.track_many(keeper_vector(st, scenario)[None, :], np.zeros(len(picked), dtype=np.int64),
+                 picked, found)
+    results[index] = found
     margin = results[:, 0]
     p_save = np.where(np.asarray(scoring), st.profile.save_probability(margin), 0.0)
     return Judgement(saved=p_save > draws, margin_m=margin,
@@ -439,10 +452,10 @@ def judge(st: Setup, scenario, genes: np.ndarray, scoring: np.ndarray, ends_m: n
 
 
 def judge_batch(st: Setup, scenario, genes: np.ndarray, batch, goal_code: int,
-                draws: np.ndarray | float = 0.5) -> Judgement:
+                draws: np.ndarray | float = 0.5, only: np.ndarray | None = None) -> Judgement:
     """`judge` on a physics.flight.BatchResult (its bounce, if it has one)."""
     return judge(st, scenario, genes, batch.outcomes == goal_code, batch.ends_m, batch.times_s,
-                 batch.end_velocities_mps, getattr(batch, "bounce", None), draws)
+                 batch.end_velocities_mps, getattr(batch, "bounce", None), draws, only)
 
 
 # --------------------------------------------------------------------------- the pose

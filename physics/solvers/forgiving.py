@@ -54,6 +54,7 @@ LAUNCH_RANGE_DEG = (-2.0, 35.0)
 AZIMUTH_RANGE_DEG = (-25.0, 25.0)
 TILT_RANGE_DEG = (-180.0, 180.0)
 GENERATIONS = 40
+STALL_COST = 1e-3  # a tenth of a point of P(goal): less is no progress
 TILT = 4  # the column of the spin-axis tilt among the searched terms
 
 
@@ -74,6 +75,39 @@ def soft_scores(scenario: Scenario, outcomes: np.ndarray, ends: np.ndarray) -> n
         margin = np.minimum(margin, ends[:, 2])
     reached = np.isin(outcomes, (L.GOAL, L.NET, L.LINE))
     return np.where(reached, sigmoid(margin / SOFT_WIDTH_M), 0.0)
+
+
+def copy_scores(scenario: Scenario, keeper_setup: keeper.Setup | None, copies: np.ndarray,
+                batch: BatchResult) -> tuple[np.ndarray, np.ndarray]:
+    """What each flown copy scores, 0-1 (the mouth's sigmoid times his chance of
+    not saving it), and its outcome with SAVED where he gets to it."""
+    soft = soft_scores(scenario, batch.outcomes, batch.ends_m)
+    outcomes = batch.outcomes
+    if keeper_setup is not None:
+        # Only a copy that can count is tracked (a ball on the wall or short scores
+        # 0 whatever he does); a ball that would score is always among them.
+        judged = keeper.judge_batch(keeper_setup, scenario, copies, batch, L.GOAL,
+                                    only=(soft > 0.0) | (batch.outcomes == L.GOAL))
+        pr = keeper_setup.profile
+        # His save is already a smooth probability of the margin when his
+        # profile has a sigma (the fitted keepers); a hard-edged keeper is
+        # softened as the mouth is.
+        saves = (pr.save_probability(judged.margin_m) if pr.save_sigma_m > 0.0
+                 else (1.0 - pr.fumble) * sigmoid(judged.margin_m / SOFT_WIDTH_M))
+        soft = soft * (1.0 - saves)
+        outcomes = np.where(judged.saved, L.SAVED, outcomes)
+    return soft, outcomes
+
+
+def miss_cost(scenario: Scenario, target_yz_m: np.ndarray, outcomes: np.ndarray,
+              ends_m: np.ndarray) -> np.ndarray:
+    """The preference term of J: where each kick flown as it is crosses the line,
+    from the target, in half goal widths, times the weight (a full goal width for
+    a kick that never reaches the line)."""
+    reached = np.isin(outcomes, (L.GOAL, L.NET, L.LINE, L.SAVED))
+    miss = np.where(reached, np.linalg.norm(ends_m[:, 1:] - target_yz_m, axis=1),
+                    scenario.goal_width_m)
+    return PREFERENCE_WEIGHT * miss / (scenario.goal_width_m / 2)
 
 
 def sigmoid(x: np.ndarray) -> np.ndarray:
@@ -108,26 +142,12 @@ class ForgivingObjective:
             self.scenario)
         batch = fly_on(self.scenario, self.params, copies)
         self.flights += len(copies)
-        soft = soft_scores(self.scenario, batch.outcomes, batch.ends_m)
-        outcomes = batch.outcomes
-        if self.keeper is not None:
-            judged = keeper.judge_batch(self.keeper, self.scenario, copies, batch, L.GOAL)
-            pr = self.keeper.profile
-            # His save is already a smooth probability of the margin when his
-            # profile has a sigma (the fitted keepers); a hard-edged keeper is
-            # softened as the mouth is.
-            saves = (pr.save_probability(judged.margin_m) if pr.save_sigma_m > 0.0
-                     else (1.0 - pr.fumble) * sigmoid(judged.margin_m / SOFT_WIDTH_M))
-            soft = soft * (1.0 - saves)
-            outcomes = np.where(judged.saved, L.SAVED, outcomes)
+        soft, outcomes = copy_scores(self.scenario, self.keeper, copies, batch)
         soft = soft.reshape(k, m)
         score = soft[:, 1:].mean(axis=1)
-        nominal = batch.ends_m.reshape(k, m, 3)[:, 0, 1:]
         first = outcomes.reshape(k, m)[:, 0]
-        reached = np.isin(first, (L.GOAL, L.NET, L.LINE, L.SAVED))
-        miss = np.where(reached, np.linalg.norm(nominal - self.target, axis=1),
-                        self.scenario.goal_width_m)
-        cost = -score + PREFERENCE_WEIGHT * miss / (self.scenario.goal_width_m / 2)
+        cost = -score + miss_cost(self.scenario, self.target, first,
+                                  batch.ends_m.reshape(k, m, 3)[:, 0])
         return BatchResult(costs=cost, outcomes=first, ends_m=batch.ends_m.reshape(k, m, 3)[:, 0],
                            times_s=batch.times_s.reshape(k, m)[:, 0],
                            force_evaluations=batch.force_evaluations, scores=score)
@@ -138,7 +158,9 @@ class ForgivingSearch:
     azimuth, spin, tilt; no rifle spin), as an ask/tell optimizer on genes."""
 
     def __init__(self, scenario: Scenario, start: Kick, rng: np.random.Generator,
-                 popsize: int = 12, sigma0: float = 0.08):
+                 popsize: int = 12, sigma0: float = 0.08, patience: int | None = None):
+        """patience: stop once that many generations in a row have not lowered the
+        best cost by STALL_COST (None: run to the budget)."""
         self.scenario = scenario
         bounds = term_bounds(scenario)
         self.lo = bounds[:, 0]
@@ -151,6 +173,8 @@ class ForgivingSearch:
         self.best = Best()
         self._u: np.ndarray | None = None
         self._started = False
+        self.patience = patience
+        self._stalled = 0
 
     def to_genes(self, u: np.ndarray) -> np.ndarray:
         terms = np.zeros((len(u), 6))
@@ -172,13 +196,19 @@ class ForgivingSearch:
         outside = np.clip(u - 1.0, 0, None) + np.clip(-u, 0, None)
         outside[:, TILT] = 0.0
         cost = batch.costs + 0.1 * np.sum(outside, axis=1)
+        before = self.best.cost
         self.best.offer(genes, batch, cost)
+        self._stalled = 0 if self.best.cost < before - STALL_COST else self._stalled + 1
         if self._started:
             self.es.tell(u, cost)
         self._started = True
 
     def stop(self) -> dict[str, object]:
-        return {"converged": self.es.sigma} if self.es.sigma < 1e-4 else {}
+        if self.es.sigma < 1e-4:
+            return {"converged": self.es.sigma}
+        if self.patience is not None and self._started and self._stalled >= self.patience:
+            return {"stalled": self.patience}
+        return {}
 
 
 def terms_of(genes: np.ndarray, scenario: Scenario) -> np.ndarray:

@@ -35,15 +35,24 @@ from physics.solvers.engine import (
     run,
 )
 from physics.solvers.forgiving import GENERATIONS as FORGIVING_GENERATIONS
-from physics.solvers.forgiving import ForgivingObjective, ForgivingSearch
+from physics.solvers.forgiving import ForgivingSearch
 from physics.solvers.methods import METHODS, OBJECTIVES, method_class
 from physics.solvers.objectives import Needle
+from physics.solvers.pool import PooledObjective
+from physics.solvers.race import race
 
 REPORT_COPIES = 2000  # copies of the P(goal) report (plain Monte Carlo, as before issue 19)
 REPORT_ESTIMATOR = "plain"  # the control variate (physics/control_variate.py) is opt-in
-FORGIVING_SAMPLES = 200
+FORGIVING_SAMPLES: int | None = None  # copies a pool batch (None: pool.BATCH)
+FORGIVING_RESTARTS = 3  # CMA-ES runs, each from the best so far, raced at the end
+# Generations without a tenth of a point's progress that end a run (None: its
+# generations); the atlas's warm starts set one.
+FORGIVING_PATIENCE: int | None = None
+FORGIVING_SIGMA = 0.15  # their first step, in the unit cube of the player's ranges
 REPORT_SEED_OFFSET = 1_000_003  # the report's draws are not the ones optimised on
 NEEDLE_SHARE = 0.3  # of a forgiving solve's progress bar
+MAX_RESTARTS = 8
+POOL_FLIGHTS_PER_RUN = 4000  # copies each run may fly into the pool
 
 def make_optimizer(method: str, scenario: Scenario, seed: int,
                    bounds: np.ndarray | None = None) -> Optimizer:
@@ -57,6 +66,55 @@ def make_optimizer(method: str, scenario: Scenario, seed: int,
     if method not in METHODS:
         raise SolverError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     return method_class(method).for_scenario(b, scenario, rng)
+
+
+def search_forgiving(scenario: Scenario, player: PlayerProfile, start: Kick, seed: int,
+                     seconds: float | None, generations: int, samples: int | None,
+                     restarts: int,
+                     sigma0: float, *, callback=None, want_trajectory=None, cancel=None,
+                     progress_span: tuple[float, float] = (0.0, 1.0)) -> Result:
+    """The forgiving stage: `restarts` CMA-ES runs on one pool of flown copies
+    (physics/solvers/pool.py), the first from `start`, each next one from the best
+    kick so far; their bests raced on fresh draws (physics/solvers/race.py). The
+    winner's Result, with every run's evaluations, generations, seconds and
+    history, and the pool's and the race's flights in `stop_reasons`."""
+    if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) \
+            or not 1 <= restarts <= MAX_RESTARTS:
+        raise SolverError(f"restarts must be a whole number in [1, {MAX_RESTARTS}], "
+                          f"got {restarts!r}")
+    objective = PooledObjective(scenario, player, seed, batch=samples)
+    lo, hi = progress_span
+    runs: list[Result] = []
+    for r in range(restarts):
+        rng = np.random.default_rng(seed if r == 0 else [seed, r])
+        span = (lo + (hi - lo) * r / restarts, lo + (hi - lo) * (r + 1) / restarts)
+        # A run after the first starts again from the best kick so far with a fresh
+        # step: a run that stopped short (its step shrunk before it got there) goes
+        # on from where it stopped. Each run has its own share of the pool's flights.
+        begin = start if not runs else min(runs, key=lambda x: x.cost).kick
+        objective.allow(POOL_FLIGHTS_PER_RUN)
+        search = ForgivingSearch(scenario, begin, rng, sigma0=sigma0,
+                                 patience=FORGIVING_PATIENCE)
+        runs.append(run(search, objective,
+                        scenario, Budget(generations=generations, seconds=seconds),
+                        callback=callback, want_trajectory=want_trajectory, cancel=cancel,
+                        stage="forgiving", progress_span=span))
+        if runs[-1].stop_reasons.get("cancelled"):
+            break
+    standing = race(scenario, player, [r.kick for r in runs], seed)
+    best = runs[standing.winner]
+    reasons = {**best.stop_reasons, "restarts": len(runs), "pool_flights": objective.flights,
+               "weighings": objective.weighings,
+               "race_flights": standing.flights}
+    if any(r.stop_reasons.get("cancelled") for r in runs):
+        reasons["cancelled"] = True
+    return dataclasses.replace(
+        best, evaluations=sum(r.evaluations for r in runs),
+        generations=sum(r.generations for r in runs), seconds=sum(r.seconds for r in runs),
+        stop_reasons=reasons,
+        history_best=np.concatenate([r.history_best for r in runs]),
+        history_mean=np.concatenate([r.history_mean for r in runs]),
+        history_generation_best=np.concatenate([r.history_generation_best for r in runs]))
 
 
 def budget_for(scenario: Scenario, method: str, generations: int | None = None,
@@ -97,7 +155,9 @@ def solve(
     report_copies: int = REPORT_COPIES,
     start: Kick | None = None,
     forgiving_generations: int = FORGIVING_GENERATIONS,
-    forgiving_samples: int = FORGIVING_SAMPLES,
+    forgiving_samples: int | None = FORGIVING_SAMPLES,
+    forgiving_restarts: int = FORGIVING_RESTARTS,
+    forgiving_sigma: float = FORGIVING_SIGMA,
     compare_needle: bool = True,
 ) -> Result:
     """Solve the scenario for the objective (see the module docstring).
@@ -131,16 +191,13 @@ def solve(
                      progress_span=span)
         needle = result.kick
     if forgiving and (result is None or not result.stop_reasons.get("cancelled")):
-        stage = run(
-            ForgivingSearch(scenario, needle, np.random.default_rng(seed)),
-            ForgivingObjective(scenario, player, forgiving_samples, seed),
-            scenario,
-            Budget(generations=forgiving_generations, seconds=budget.seconds),
-            callback=callback, want_trajectory=want_trajectory, cancel=cancel,
-            stage="forgiving", progress_span=(0.0 if result is None else NEEDLE_SHARE, 1.0),
-        )
         first = (0, 0, 0.0) if result is None else (result.evaluations, result.generations,
                                                      result.seconds)
+        stage = search_forgiving(
+            scenario, player, needle, seed, budget.seconds, forgiving_generations,
+            forgiving_samples, forgiving_restarts, forgiving_sigma, callback=callback,
+            want_trajectory=want_trajectory, cancel=cancel,
+            progress_span=(0.0 if result is None else NEEDLE_SHARE, 1.0))
         result = Result(
             kick=stage.kick, cost=stage.cost, outcome=stage.outcome, flight=stage.flight,
             evaluations=first[0] + stage.evaluations,
