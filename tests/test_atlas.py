@@ -31,6 +31,29 @@ def test_the_grid_leaves_out_the_penalty_area_and_keeps_rows_together():
         assert len({x for x, _ in block}) == 1 and len(block) <= atlas.BLOCK
 
 
+def test_a_row_splits_into_near_equal_blocks_each_with_one_cold_start():
+    """13 spots of a row are 7 and 6 (not 12 and a lone cold start), in order."""
+    row = [(20.0, float(y)) for y in range(-6, 7)]
+    parts = atlas.blocks(row, size=12)
+    assert [len(b) for b in parts] == [7, 6]
+    assert [s for b in parts for s in b] == row
+    assert [len(b) for b in atlas.blocks(row[:12], size=12)] == [12]
+
+
+def test_a_warm_start_that_scores_far_less_than_its_neighbour_is_searched_cold_too():
+    """Started from a kick into the wall, with the neighbour at 15 %: the spot is
+    searched cold as well, and the race keeps the kick that scores."""
+    import numpy as np
+
+    into_wall = np.array([25.0, 8.0, 0.0, 100.0, 180.0, 0.0])  # low and straight
+    row, _ = atlas.solve_spot(BASE, PLAYER, (22.0, -4.0), 0, into_wall, expect_p=0.15)
+    assert row["warm"] and row["repaired"]
+    assert row["p_goal"] > 0.05
+    unrepaired, _ = atlas.solve_spot(BASE, PLAYER, (22.0, -4.0), 0, into_wall, expect_p=None)
+    assert not unrepaired["repaired"]
+    assert row["p_goal"] >= unrepaired["p_goal"]
+
+
 def test_two_dask_workers_give_the_serial_atlas():
     s = settings((20.0, 24.0, -2.0, 2.0))  # 3 x 3 spots
     serial = atlas.run(BASE, PLAYER, s, None, workers=0)

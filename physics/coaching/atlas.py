@@ -56,11 +56,20 @@ MAX_X_M = HALFWAY_M
 MIN_SPACING_M = limits.ATLAS_MIN_SPACING_M
 MAX_SPOTS = 20_000
 DEFAULT_REGION = limits.ATLAS_DEFAULT_REGION
-BLOCK = 8  # spots per task: one cold start, then warm starts along the row
-COLD_GENERATIONS = 40
-WARM_GENERATIONS = 20
-SAMPLES = 100  # common draws per candidate (the report uses 2,000 fresh ones)
+BLOCK = 12  # spots per task at most: one cold start, then warm starts along the row
+# A warm spot: one run of the forgiving search from its neighbour's kick, with a
+# small first step, that ends once it stops improving (physics/solvers/pipeline.py
+# search_forgiving); a cold spot gets the whole search. Measured against cold
+# searches on the same spots in docs/scale.md (benchmarks/atlas_warm.py).
+WARM_RESTARTS = 1
+WARM_SIGMA = 0.06
+WARM_GENERATIONS = 24
+WARM_PATIENCE = 6
 NEEDLE_EVALUATIONS = 3000  # the cold start's needle solve (the default method needs ~1000)
+# The kinds of kick a block's first spot is searched from (the league's names).
+COLD_KINDS = ("over", "over_far", "round")
+COLD_RESTARTS = 1  # runs of the search from each kind's aimed kick
+REPAIR_DROP = 0.015  # a warm spot scoring this much less than its neighbour is searched cold
 
 
 # The settings by the names a coach reads (the Atlas panel shows these errors); the
@@ -137,13 +146,20 @@ def grid(region: tuple[float, float, float, float], spacing_m: float) -> list[tu
 
 
 def blocks(spots: list[tuple[float, float]], size: int = BLOCK) -> list[list[tuple]]:
-    """Consecutive spots of one row, `size` at a time (a row's end starts a new block)."""
-    out: list[list[tuple]] = []
+    """Each row's spots (consecutive, one x) in near-equal blocks of at most `size`
+    (a row of 13 is 7 and 6, not 12 and a lone spot that would be a cold start of
+    its own)."""
+    rows: list[list[tuple]] = []
     for spot in spots:
-        if out and len(out[-1]) < size and out[-1][-1][0] == spot[0]:
-            out[-1].append(spot)
+        if rows and rows[-1][-1][0] == spot[0]:
+            rows[-1].append(spot)
         else:
-            out.append([spot])
+            rows.append([spot])
+    out: list[list[tuple]] = []
+    for row in rows:
+        parts = -(-len(row) // size)
+        for edges in np.array_split(np.arange(len(row)), parts):
+            out.append(row[edges[0]:edges[-1] + 1])
     return out
 
 
@@ -152,9 +168,16 @@ def spot_key(spot: tuple[float, float]) -> str:
 
 
 def solve_spot(base: Scenario, player: PlayerProfile, spot: tuple[float, float], seed: int,
-               start_terms: np.ndarray | None = None) -> tuple[dict, np.ndarray]:
-    """One spot's row and its kick's launch terms (the next spot's warm start)."""
+               start_terms: np.ndarray | None = None, expect_p: float | None = None
+               ) -> tuple[dict, np.ndarray]:
+    """One spot's row and its kick's launch terms (the next spot's warm start).
+
+    Warm-started (`start_terms`, the neighbour's kick), a spot whose kick scores
+    REPAIR_DROP less than `expect_p` (the neighbour's P(goal)) is searched cold
+    too, and the two raced: two spots 1-2 m apart differ by less, unless the
+    neighbour's kind of kick has stopped being the best one here."""
     from physics.solvers import Budget, solve
+    from physics.solvers.race import race
 
     t0 = time.perf_counter()
     s = player.for_scenario(set_piece(base, spot))
@@ -163,10 +186,19 @@ def solve_spot(base: Scenario, player: PlayerProfile, spot: tuple[float, float],
         start = Kick.from_genes(genes_from_terms(start_terms, s)[0])
     # A spot from which no kick scores would spend the paper's whole budget on the
     # needle; the forgiving search needs only a start.
-    r = solve(s, "default", seed=seed, objective="forgiving", player=player, start=start,
-              budget=Budget(evaluations=NEEDLE_EVALUATIONS),
-              forgiving_generations=COLD_GENERATIONS if start is None else WARM_GENERATIONS,
-              forgiving_samples=SAMPLES, compare_needle=False)
+    warm = {} if start is None else dict(
+        forgiving_restarts=WARM_RESTARTS, forgiving_sigma=WARM_SIGMA,
+        forgiving_generations=WARM_GENERATIONS, forgiving_patience=WARM_PATIENCE)
+    repaired = False
+    if start is not None:
+        r = solve(s, "default", seed=seed, objective="forgiving", player=player, start=start,
+                  budget=Budget(evaluations=NEEDLE_EVALUATIONS), compare_needle=False, **warm)
+        if expect_p is not None and r.robustness.p_goal < expect_p - REPAIR_DROP:
+            cold = solve_cold(s, player, seed)
+            r = (r, cold)[race(s, player, [r.kick, cold.kick], seed).winner]
+            repaired = True
+    else:
+        r = solve_cold(s, player, seed)
     rob = r.robustness
     terms = terms_array(r.kick, s)
     row = {
@@ -176,11 +208,34 @@ def solve_spot(base: Scenario, player: PlayerProfile, spot: tuple[float, float],
         "speed_kmh": terms[0] * 3.6, "launch_deg": terms[1], "azimuth_deg": terms[2],
         "spin_rpm": terms[3], "tilt_deg": terms[4],
         "cross_y_m": float(r.flight.end_m[1]), "cross_z_m": float(r.flight.end_m[2]),
-        "outcome": r.outcome, "warm": start is not None,
+        "outcome": r.outcome, "warm": start is not None, "repaired": repaired,
         "seconds": time.perf_counter() - t0,
         "kick": [float(g) for g in r.kick.genes()],
     }
     return row, terms
+
+
+def solve_cold(s: Scenario, player: PlayerProfile, seed: int):
+    """A block's first spot: the forgiving search from each of COLD_KINDS' aimed
+    kicks (physics/realism/population.py: the kinds of kick league takers choose
+    between), and the bests raced on fresh draws.
+
+    One search from the needle kick lands in a poorer kind of kick about one time
+    in five (a curler where a dipper scores more), and a block's warm starts would
+    carry its kind along the row (benchmarks/atlas_warm.py, docs/scale.md)."""
+    from physics.realism.population import KICK_TYPES, candidate_scenario
+    from physics.solvers import solve
+    from physics.solvers.race import race
+
+    kinds = {k.name: k for k in KICK_TYPES}
+    tries = []
+    for i, name in enumerate(COLD_KINDS):
+        aimed = solve(candidate_scenario(s, kinds[name]), "default", seed=seed + i,
+                      max_evaluations=NEEDLE_EVALUATIONS)
+        tries.append(solve(s, "default", seed=seed + i, objective="forgiving", player=player,
+                           start=aimed.kick, compare_needle=False,
+                           forgiving_restarts=COLD_RESTARTS))
+    return tries[race(s, player, [t.kick for t in tries], seed).winner]
 
 
 def solve_block(base: Scenario, player: PlayerProfile, spots: list[tuple[float, float]],
@@ -193,7 +248,8 @@ def solve_block(base: Scenario, player: PlayerProfile, spots: list[tuple[float, 
     rows = []
     terms = None
     side = None
-    solved: dict[float, np.ndarray] = {}  # launch terms by y along this row of spots
+    # The launch terms and P(goal) of the kicks by y along this row of spots.
+    solved: dict[float, tuple[np.ndarray, float]] = {}
     for spot in spots:
         # The standard wall covers the near post: it changes sides where the row crosses
         # the middle, and the neighbour's kick is then no start at all. The model is
@@ -201,11 +257,14 @@ def solve_block(base: Scenario, player: PlayerProfile, spots: list[tuple[float, 
         # the row has solved it, is (a cold start there once missed the kick its mirror
         # found: 0.9 % against 10.2 %, tests/test_atlas.py).
         new_side = 1 if spot[1] > 0 else -1
+        expect = rows[-1]["p_goal"] if rows else None
         if new_side != side:
-            terms = mirrored(solved.get(round(-spot[1], 6)))
+            mirror = round(-spot[1], 6)
+            terms = mirrored(solved.get(mirror, (None, None))[0])
+            expect = solved.get(mirror, (None, None))[1]
         side = new_side
-        row, terms = solve_spot(base, player, spot, seed, terms)
-        solved[round(spot[1], 6)] = terms
+        row, terms = solve_spot(base, player, spot, seed, terms, expect)
+        solved[round(spot[1], 6)] = (terms, row["p_goal"])
         rows.append(row)
     return rows
 

@@ -45,9 +45,6 @@ REPORT_COPIES = 2000  # copies of the P(goal) report (plain Monte Carlo, as befo
 REPORT_ESTIMATOR = "plain"  # the control variate (physics/control_variate.py) is opt-in
 FORGIVING_SAMPLES: int | None = None  # copies a pool batch (None: pool.BATCH)
 FORGIVING_RESTARTS = 3  # CMA-ES runs, each from the best so far, raced at the end
-# Generations without a tenth of a point's progress that end a run (None: its
-# generations); the atlas's warm starts set one.
-FORGIVING_PATIENCE: int | None = None
 FORGIVING_SIGMA = 0.15  # their first step, in the unit cube of the player's ranges
 REPORT_SEED_OFFSET = 1_000_003  # the report's draws are not the ones optimised on
 NEEDLE_SHARE = 0.3  # of a forgiving solve's progress bar
@@ -71,7 +68,8 @@ def make_optimizer(method: str, scenario: Scenario, seed: int,
 def search_forgiving(scenario: Scenario, player: PlayerProfile, start: Kick, seed: int,
                      seconds: float | None, generations: int, samples: int | None,
                      restarts: int,
-                     sigma0: float, *, callback=None, want_trajectory=None, cancel=None,
+                     sigma0: float, patience: int | None = None, *, callback=None,
+                     want_trajectory=None, cancel=None,
                      progress_span: tuple[float, float] = (0.0, 1.0)) -> Result:
     """The forgiving stage: `restarts` CMA-ES runs on one pool of flown copies
     (physics/solvers/pool.py), the first from `start`, each next one from the best
@@ -94,7 +92,7 @@ def search_forgiving(scenario: Scenario, player: PlayerProfile, start: Kick, see
         begin = start if not runs else min(runs, key=lambda x: x.cost).kick
         objective.allow(POOL_FLIGHTS_PER_RUN)
         search = ForgivingSearch(scenario, begin, rng, sigma0=sigma0,
-                                 patience=FORGIVING_PATIENCE)
+                                 patience=patience)
         runs.append(run(search, objective,
                         scenario, Budget(generations=generations, seconds=seconds),
                         callback=callback, want_trajectory=want_trajectory, cancel=cancel,
@@ -158,6 +156,7 @@ def solve(
     forgiving_samples: int | None = FORGIVING_SAMPLES,
     forgiving_restarts: int = FORGIVING_RESTARTS,
     forgiving_sigma: float = FORGIVING_SIGMA,
+    forgiving_patience: int | None = None,
     compare_needle: bool = True,
 ) -> Result:
     """Solve the scenario for the objective (see the module docstring).
@@ -168,7 +167,10 @@ def solve(
 
     A forgiving solve may be warm-started: with `start` it skips the needle stage
     and searches from that kick (the atlas starts each spot from its neighbour's);
-    `compare_needle` False skips the needle's P(goal) report.
+    `compare_needle` False skips the needle's P(goal) report. The forgiving stage's
+    runs (`forgiving_restarts`), first step (`forgiving_sigma`, unit cube) and
+    `forgiving_patience` (generations without a tenth of a point's progress that
+    end a run; None: its `forgiving_generations`) are search_forgiving's.
     """
     if objective not in OBJECTIVES:
         raise SolverError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
@@ -195,7 +197,8 @@ def solve(
                                                      result.seconds)
         stage = search_forgiving(
             scenario, player, needle, seed, budget.seconds, forgiving_generations,
-            forgiving_samples, forgiving_restarts, forgiving_sigma, callback=callback,
+            forgiving_samples, forgiving_restarts, forgiving_sigma, forgiving_patience,
+            callback=callback,
             want_trajectory=want_trajectory, cancel=cancel,
             progress_span=(0.0 if result is None else NEEDLE_SHARE, 1.0))
         result = Result(
