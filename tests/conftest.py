@@ -38,12 +38,14 @@ def built_app():
 SLOW_FILES = frozenset({
     "test_packaging.py", "test_fuzz.py", "test_atlas.py", "test_atlas_app.py",
     "test_measure.py", "test_inputs_app.py", "test_access_code.py", "test_quiet_server.py",
+    "test_atlas_cluster.py",
 })
 
 
 # And the tests of the other files that took 1.5 s or more in that run (with their
 # parameters), about a third of the rest's time.
 SLOW_TESTS = frozenset({
+    "tests/test_atlas_squad.py::test_a_killed_squad_run_resumes_to_the_same_tables",
     "tests/test_kernels.py::test_euler_reproduces_an_independent_implementation",
     "tests/test_realism.py::test_calibrate_finds_a_taker_who_scores_tighter_than_one_who_misses",
     "tests/test_cli.py::test_forgiving_solve_from_the_command_line",
