@@ -91,3 +91,80 @@ def test_stop_and_load_a_saved_atlas(app, tmp_path, monkeypatch):
     # Hidden, the layer lets go of its points.
     app.atlas_panel.show.value = False
     wait_for(lambda: not app.scene.atlas.visible, what="hidden")
+
+
+def test_a_chosen_players_atlas_from_a_squad_folder(app, tmp_path, monkeypatch):
+    from physics.coaching import squad_atlas
+    from physics.keeper import Keeper, load_profile
+
+    panel = app.atlas_panel
+    panel.show.value = True  # (the test before hid the layer)
+    base = app.state.scenario
+    assert base.keeper.profile.name == "league"
+    # A squad's night: youth against the elite keeper (computed), and academy against
+    # no keeper (his folder holds youth's rows: the panel only reads them).
+    region = (25.0, 27.0, -1.0, 1.0)
+    youth = squad_atlas.run(base, [squad_atlas.Pair(load_player("youth"),
+                                                    Keeper(load_profile("elite")))],
+                            region, 2.0, 0, tmp_path / "night")[0]
+    other = atlas.Settings("academy", "none", base.name, region, 2.0, 0)
+    atlas.Store(tmp_path / "night" / "academy__none", other).finish(youth.rows)
+    monkeypatch.chdir(tmp_path)
+    seen = []
+    panel.notify_client = lambda client, title, body: seen.append((title, body))
+    panel.path.value = "night"
+    # Chosen in the panel, not in Ball & scenario: the picked player stays as he was.
+    app.state.player = load_player("elite")
+    panel.who.value = "youth"
+    panel.against.value = "elite"
+    panel.on_load(SimpleNamespace(client=None))
+    wait_for(lambda: app.state.atlas.settings.player == "youth" and "done" in panel.note.content
+             and (np.asarray(app.scene.atlas.image)[..., 3] > 0).sum() == 4 * 49,
+             what="youth's atlas")
+    assert seen == [] and app.state.atlas.settings.keeper == "elite"
+    assert app.state.player.name == "elite"
+    note = panel.note.content
+    assert "**youth** against the elite keeper: 4 of 4 spots (done)" in note
+    assert "By zone: 21.5-27.5 m out central" in note and " %" in note
+    # The squad folder's players are offered, and a keeper he has no atlas against is
+    # answered with the ones he has.
+    assert {"youth", "academy"} <= set(panel.who.options)
+    panel.against.value = "league"
+    panel.on_load(SimpleNamespace(client=None))
+    assert seen[-1][0] == "No such atlas in the squad folder"
+    assert "youth against the elite keeper: pick that keeper in Against" in seen[-1][1]
+    panel.who.value = "academy"
+    panel.against.value = "no keeper (an empty goal)"
+    panel.on_load(SimpleNamespace(client=None))
+    wait_for(lambda: app.state.atlas.settings.player == "academy", what="academy's atlas")
+    assert app.state.atlas.settings.keeper == "none" and app.state.atlas.base.keeper is None
+    # Values no screen offers are refused on the server, whatever the browser sent.
+    for field, bad, title in ((panel.who, "nobody", "No such player"),
+                              (panel.who, 3, "No such player"),
+                              (panel.against, "../elite", "No such keeper")):
+        good = field.value
+        field.value = bad
+        panel.on_load(SimpleNamespace(client=None))
+        assert seen[-1][0] == title, seen[-1]
+        field.value = good
+    # A tap flies the kick against the atlas's keeper: youth's atlas is the elite's.
+    panel.who.value = "youth"
+    panel.against.value = "elite"
+    panel.on_load(SimpleNamespace(client=None))
+    wait_for(lambda: app.state.atlas.settings.player == "youth", what="youth's atlas again")
+    panel.tap_limit = type(panel.tap_limit)(per_second=100.0, burst=100)
+    before = app.panels.robustness.content
+    panel.on_tap(SimpleNamespace(ray_origin=(27.0, 1.0, 30.0), ray_direction=(0.0, 0.0, -1.0)))
+    wait_for(lambda: app.state.scenario.ball_position_m[:2] == (27.0, 1.0)
+             and app.state.scenario.keeper.profile.name == "elite", what="the elite keeper")
+    # The kick's chance from there is measured last: the tap's work is done.
+    wait_for(lambda: app.panels.robustness.content != before, what="the tapped kick's chance")
+    # Computed for the chosen player against the chosen keeper (stopped at once).
+    panel.who.value = "academy"
+    panel.against.value = "youth"
+    panel.on_compute(SimpleNamespace(client=None))
+    job = app.state.atlas
+    assert (job.settings.player, job.settings.keeper) == ("academy", "youth")
+    assert job.player.name == "academy" and job.base.keeper.profile.name == "youth"
+    panel.on_stop(SimpleNamespace(client=None))
+    assert job.cancelled

@@ -138,7 +138,7 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
     coaching = CoachingPanel(server, state, worker, controls, notify_client)
     keeper = KeeperPanel(server, state, worker, notify_client)
     controls.listeners.append(keeper.sync)  # a picked scenario brings its own keeper and wall
-    atlas_panel = AtlasPanel(server, state, worker, notify_client)
+    atlas_panel = AtlasPanel(server, state, worker, notify_client, lambda: controls.players)
     defend_panel = DefendPanel(server, state, worker, notify_client, lambda: controls.players)
 
     def after_move() -> None:  # the worker moved the ball (an atlas tap)
@@ -161,6 +161,7 @@ def build_app(server: viser.ViserServer, scenario_name: str = "default",
 
         squad_panel = SquadPanel(server, state, controls, coaching, squad, notify_client,
                                  join_url, worker)
+        atlas_panel.refresh_players()  # the squad's profiles, now in the Player picker
 
     solve_limit = RateLimit(**SOLVE)
 

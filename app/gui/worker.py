@@ -515,8 +515,11 @@ class Worker(threading.Thread):
         with self.state.lock:
             row, self.state.atlas_pick = self.state.atlas_pick, None
             base = self.state.scenario
+            job = self.state.atlas
         if row is None:
             return
+        if job is not None and isinstance(job.base, type(base)):
+            base = base.replace(keeper=job.base.keeper)  # the atlas's keeper, not another
         try:
             s = set_piece(base, (row["x_m"], row["y_m"]))  # as the atlas set it
             kick = Kick.from_genes(row["kick"])

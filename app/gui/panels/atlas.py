@@ -1,8 +1,11 @@
-"""The "Atlas" layer: the picked player's chance of scoring from every spot,
-drawn on the grass, computed on demand (progress shown, Stop ends it) or loaded
-from a saved atlas (`freekick atlas --out DIR`). Tapping a coloured spot moves the
-ball there, with the standard wall and the keeper's usual set-up, and shows the
-kick that scores most often from it.
+"""The "Atlas" layer: a player's chance of scoring from every spot, drawn on the
+grass, computed on demand (progress shown, Stop ends it) or loaded from a saved
+atlas (`freekick atlas --out DIR`) or from a squad's (`freekick atlas --squad --out
+DIR`: the chosen player's atlas against the chosen keeper). The player is the one
+picked in Ball & scenario or any profile (the squad's, the shipped ones, or one
+of the squad folder's); the keeper the situation's or a shipped one. Tapping a
+coloured spot moves the ball there, with the standard wall and the atlas's keeper
+in his usual set-up, and shows the kick that scores most often from it.
 
 The computing is the worker's (app/gui/worker.py `do_atlas`: one block of spots at a
 time, so the scene stays live); this panel only checks the values and sets the
@@ -13,6 +16,7 @@ from __future__ import annotations
 
 import html
 import math
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,14 +27,18 @@ import viser
 from app.gui.state import AppState
 from app.gui.worker import Worker
 from app.web.rate import RateLimit
-from physics.coaching import atlas
-from physics.keeper import NO_KEEPER
+from physics.coaching import atlas, squad_atlas
+from physics.keeper import NO_KEEPER, Keeper, KeeperError, load_profile, shipped_keepers
 from physics.pitch import PITCH_HALF_WIDTH_M
+from physics.player import PlayerProfile, load_player, shipped_players
 
 SPACINGS = {"3 m (about a minute)": 3.0, "2 m (a few minutes)": 2.0,
             "1 m (slow: many minutes)": 1.0}
 WIDTHS = {"in front of goal (up to 20 m across)": 20.0, "the whole width": PITCH_HALF_WIDTH_M}
 MAX_PATH_CHARS = 300
+PICKED = "the player picked in Ball & scenario"
+SITUATION_KEEPER = "the situation's keeper"
+NO_KEEPER_WORDS = "no keeper (an empty goal)"
 
 
 @dataclass
@@ -76,17 +84,43 @@ def league_words(x_m: float, y_m: float) -> str:
         return ""
 
 
+def keeper_words(name: str) -> str:
+    return "no keeper" if name == NO_KEEPER else f"the {name} keeper"
+
+
+def zone_words(rows: list[dict]) -> str:
+    """The mean P(goal) of each zone the atlas has spots in, as a coach reads it."""
+    parts = []
+    for zone, p in squad_atlas.zone_means(rows).items():
+        if p is not None:
+            band, side = squad_atlas.ZONE_WORDS[zone]
+            parts.append(f"{band} {side} {100 * p:.0f} %")
+    return "; ".join(parts)
+
+
 class AtlasPanel:
     def __init__(self, server: viser.ViserServer, state: AppState, worker: Worker,
-                 notify_client: Callable[[object, str, str], None]):
+                 notify_client: Callable[[object, str, str], None],
+                 players: Callable[[], dict[str, PlayerProfile]] | None = None):
+        """players: the profiles a coach may pick (the Player picker's: the squad's and
+        the shipped ones); by default the shipped ones."""
         self.state = state
         self.worker = worker
         self.notify_client = notify_client
+        shipped = {n: load_player(n) for n in shipped_players()}
+        self.players = players or (lambda: shipped)
+        self.lock = threading.Lock()
+        self.folder_players: list[str] = []  # the names in the last squad folder opened
         gui = server.gui
         with gui.add_folder("Atlas", expand_by_default=False):
-            gui.add_markdown("The chance of scoring from every spot for the picked **player** "
-                             "with his most forgiving kick, against the keeper and a wall set "
-                             "as teams set it; tap a spot to take the kick from there.")
+            gui.add_markdown("The chance of scoring from every spot for a **player** with "
+                             "his most forgiving kick, against a keeper and a wall set as "
+                             "teams set it; tap a spot to take the kick from there.")
+            self.who = gui.add_dropdown("Atlas of", [PICKED, *self.players()],
+                                        initial_value=PICKED)
+            self.against = gui.add_dropdown(
+                "Against", [SITUATION_KEEPER, *shipped_keepers(), NO_KEEPER_WORDS],
+                initial_value=SITUATION_KEEPER)
             self.spacing = gui.add_dropdown("Spots every", list(SPACINGS),
                                             initial_value=list(SPACINGS)[0])
             self.width = gui.add_dropdown("Across", list(WIDTHS),
@@ -95,8 +129,10 @@ class AtlasPanel:
             self.stop = gui.add_button("Stop atlas", disabled=True,
                                        icon=viser.Icon.PLAYER_STOP)
             self.path = gui.add_text("Saved atlas folder", "",
-                                     hint="a folder written by `freekick atlas --out`, under "
-                                     "the folder the app was started in")
+                                     hint="a folder written by `freekick atlas --out` (one "
+                                     "atlas) or `freekick atlas --squad --out` (the player's "
+                                     "against the keeper above), under the folder the app "
+                                     "was started in")
             self.load = gui.add_button("Load saved atlas", icon=viser.Icon.FOLDER_OPEN)
             self.show = gui.add_checkbox("Show on the pitch", True)
             self.note = gui.add_markdown("")
@@ -109,41 +145,103 @@ class AtlasPanel:
         self.tap_limit = RateLimit(per_second=1.0, burst=3)
         server.scene.on_click()(self.on_tap)
 
+    def refresh_players(self) -> None:
+        """The Atlas of picker's names: the profiles, then the last squad folder's."""
+        with self.lock:
+            extra = list(self.folder_players)
+        names = [PICKED, *dict.fromkeys([*self.players(), *extra])]
+        if list(self.who.options) != names:
+            self.who.options = names
+
+    # ------------------------------------------------------------------ the choices
+    def chosen_player(self, client) -> tuple[str | None, PlayerProfile | None]:
+        """The chosen player's name and profile (None: a squad folder's name with no
+        profile here, only loadable). The browser may send any value: only the
+        server's names are taken."""
+        name = self.who.value
+        if name == PICKED:
+            with self.state.lock:
+                player = self.state.player
+            if player is None:
+                self.notify_client(client, "Pick a player",
+                                   "The atlas is a player's chance of scoring: pick one in "
+                                   "Ball & scenario > Player, or in Atlas of.")
+                return None, None
+            return player.name, player
+        profiles = self.players()
+        with self.lock:
+            known = name in self.folder_players
+        if not isinstance(name, str) or (name not in profiles and not known):
+            self.notify_client(client, "No such player",
+                               f"{str(name)[:80]!r} is not a profile")
+            return None, None
+        return name, profiles.get(name)
+
+    def chosen_keeper(self, client) -> tuple[bool, object]:
+        """(ok, the keeper: a Keeper in his usual set-up, None for an empty goal, or
+        the situation's own)."""
+        name = self.against.value
+        with self.state.lock:
+            own = self.state.scenario.keeper
+        if name == SITUATION_KEEPER:
+            return True, own
+        if name == NO_KEEPER_WORDS:
+            return True, None
+        if not isinstance(name, str) or name not in shipped_keepers():
+            self.notify_client(client, "No such keeper", f"{str(name)[:80]!r} is not a keeper")
+            return False, None
+        try:
+            return True, Keeper(load_profile(name))
+        except KeeperError as exc:
+            self.notify_client(client, "No such keeper", str(exc))
+            return False, None
+
     # ------------------------------------------------------------------ callbacks
     def on_compute(self, event) -> None:
+        self.refresh_players()  # a profile calibrated since is in the list
         spacing = SPACINGS.get(self.spacing.value) if isinstance(self.spacing.value, str) else None
         half = WIDTHS.get(self.width.value) if isinstance(self.width.value, str) else None
         if spacing is None or half is None:
             self.notify_client(event.client, "Not possible", "unknown atlas setting")
             return
-        with self.state.lock:
-            player = self.state.player
-            running = self.state.atlas is not None and self.state.atlas.todo
-        if player is None:
-            self.notify_client(event.client, "Pick a player",
-                               "The atlas is a player's chance of scoring: pick one in "
-                               "Ball & scenario > Player.")
+        name, player = self.chosen_player(event.client)
+        if name is None:
             return
+        if player is None:
+            self.notify_client(event.client, "Cannot compute",
+                               f"{name[:80]!r} has an atlas in the squad folder but no "
+                               "profile here: load it instead")
+            return
+        ok, keeper = self.chosen_keeper(event.client)
+        if not ok:
+            return
+        with self.state.lock:
+            running = self.state.atlas is not None and self.state.atlas.todo
         if running:
             self.notify_client(event.client, "Already computing",
                                "An atlas is being computed; wait or press Stop atlas.")
             return
-        self.start((17.0, 35.0, -half, half), spacing)
+        self.start((17.0, 35.0, -half, half), spacing, player, keeper)
 
-    def start(self, region: tuple[float, float, float, float], spacing: float) -> None:
-        """Compute the atlas of the region for the state's player and scenario."""
+    def start(self, region: tuple[float, float, float, float], spacing: float,
+              player: PlayerProfile | None = None, keeper: object = SITUATION_KEEPER) -> None:
+        """Compute the atlas of the region for a player (default: the state's) against
+        a keeper (default: the situation's; None: an empty goal)."""
         with self.state.lock:
-            player = self.state.player
+            player = player or self.state.player
             base = self.state.scenario
-        keeper = NO_KEEPER if base.keeper is None else base.keeper.profile.name
-        settings = atlas.Settings(player.name, keeper, base.name, region, spacing, 0)
+        if keeper is not SITUATION_KEEPER:
+            base = base.replace(keeper=keeper)
+        keeper_name = NO_KEEPER if base.keeper is None else base.keeper.profile.name
+        settings = atlas.Settings(player.name, keeper_name, base.name, region, spacing, 0)
         spots = atlas.grid(region, spacing)
         job = AtlasJob(settings, base, player, atlas.blocks(spots), [], len(spots))
         with self.state.lock:
             self.state.atlas = job
         self.compute.disabled = True
         self.stop.disabled = False
-        self.note.content = f"Computing {len(spots)} spots for **{html.escape(player.name)}**..."
+        self.note.content = (f"Computing {len(spots)} spots for **{html.escape(player.name)}** "
+                             f"against {html.escape(keeper_words(keeper_name))}...")
         self.worker.signal("atlas")
 
     def on_stop(self, event) -> None:
@@ -155,12 +253,13 @@ class AtlasPanel:
         self.compute.disabled = False
         self.stop.disabled = True
 
-    def on_load(self, event) -> None:
+    def folder(self, event) -> Path | None:
+        """The typed folder, if it lies under the app's folder (else a notice)."""
         text = self.path.value
         if not isinstance(text, str) or not text.strip() or len(text) > MAX_PATH_CHARS:
             self.notify_client(event.client, "Cannot load the atlas",
                                f"give a folder name of at most {MAX_PATH_CHARS} characters")
-            return
+            return None
         root = Path.cwd().resolve()
         try:
             folder = (root / text.strip()).resolve()
@@ -169,19 +268,66 @@ class AtlasPanel:
         if folder is None or (folder != root and root not in folder.parents):
             self.notify_client(event.client, "Cannot load the atlas",
                                "the folder must be under the one the app was started in")
+            return None
+        return folder
+
+    def squad_member(self, event, folder: Path) -> Path | None:
+        """The chosen player's atlas against the chosen keeper in a squad folder (else a
+        notice saying what the folder holds)."""
+        found = squad_atlas.atlases(folder)
+        if not found:
+            return folder  # neither kind: load_saved says so in its words
+        with self.lock:
+            self.folder_players = list(dict.fromkeys(s.player for s, _ in found))
+        self.refresh_players()
+        name, _ = self.chosen_player(event.client)
+        ok, keeper = self.chosen_keeper(event.client)
+        if name is None or not ok:
+            return None
+        keeper_name = NO_KEEPER if keeper is None else keeper.profile.name
+        hit = next((d for s, d in found if s.player == name and s.keeper == keeper_name), None)
+        if hit is None:
+            against = sorted({s.keeper for s, _ in found if s.player == name})
+            where = (f"it has {name[:80]} against {', '.join(map(keeper_words, against))}: "
+                     "pick that keeper in Against" if against else
+                     f"it has no atlas of {name[:80]}; its players: "
+                     f"{', '.join(p[:40] for p in self.folder_players[:12])} (in Atlas of)")
+            self.notify_client(event.client, "No such atlas in the squad folder",
+                               f"Not against {keeper_words(keeper_name)}: {where}.")
+            return None
+        return hit
+
+    def on_load(self, event) -> None:
+        folder = self.folder(event)
+        if folder is None:
             return
+        if not (folder / "settings.json").exists():
+            folder = self.squad_member(event, folder)  # a squad's folder
+            if folder is None:
+                return
         try:
             settings, rows = atlas.load_saved(folder)
         except atlas.AtlasError as exc:
             self.notify_client(event.client, "Cannot load the atlas", str(exc))
             return
         with self.state.lock:
+            base = self.state.scenario
+        # A tapped spot flies the kick against the keeper the atlas was made for.
+        own = base.keeper
+        if settings.keeper == NO_KEEPER:
+            keeper = None
+        elif own is not None and own.profile.name == settings.keeper:
+            keeper = own  # the situation's, in its own set-up
+        elif settings.keeper in shipped_keepers():
+            keeper = Keeper(load_profile(settings.keeper))
+        else:
+            keeper = own  # a keeper from a file of its own: not known here
+        base = base.replace(keeper=keeper)
+        with self.state.lock:
             if self.state.atlas is not None and self.state.atlas.todo:
                 self.state.atlas.cancelled = True
-            self.state.atlas = AtlasJob(settings, self.state.scenario, None, [], rows,
-                                        len(rows))
+            self.state.atlas = AtlasJob(settings, base, None, [], rows, len(rows))
         self.worker.signal("atlas")
-
     def on_show(self, event) -> None:
         if not isinstance(self.show.value, bool):
             return
@@ -216,12 +362,13 @@ class AtlasPanel:
             where += f" ({ref})" if ref else ""
         else:
             where = ""
-        keeper = ("no keeper" if job.settings.keeper == NO_KEEPER
-                  else f"the {job.settings.keeper} keeper")
+        keeper = keeper_words(job.settings.keeper)
         state = ("stopped" if job.cancelled else "computing" if job.todo else "done")
-        self.note.content = (f"**{job.settings.player}** against {keeper}: {done} of "
-                             f"{job.total} spots ({state}). {where}. Dark: rarely scores; "
-                             "yellow: the best spots. Tap a spot to take the kick from there.")
+        zones = f" By zone: {zone_words(job.rows)}." if job.rows and state == "done" else ""
+        self.note.content = (f"**{html.escape(job.settings.player)}** against "
+                             f"{html.escape(keeper)}: {done} of {job.total} spots ({state}). "
+                             f"{where}.{zones} Dark: rarely scores; yellow: the best spots. "
+                             "Tap a spot to take the kick from there.")
         busy = bool(job.todo) and not job.cancelled
         self.compute.disabled = busy
         self.stop.disabled = not busy
