@@ -46,6 +46,7 @@ SLOW_FILES = frozenset({
 # parameters), about a third of the rest's time.
 SLOW_TESTS = frozenset({
     "tests/test_atlas_squad.py::test_a_killed_squad_run_resumes_to_the_same_tables",
+    "tests/test_atlas_squad.py::test_a_scheduler_that_cannot_be_reached_is_one_line_before_any_folder",
     "tests/test_kernels.py::test_euler_reproduces_an_independent_implementation",
     "tests/test_realism.py::test_calibrate_finds_a_taker_who_scores_tighter_than_one_who_misses",
     "tests/test_cli.py::test_forgiving_solve_from_the_command_line",

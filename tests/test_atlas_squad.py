@@ -93,12 +93,21 @@ def test_each_pair_has_a_folder_of_its_own():
     (["--squad", "academy", "--region", "30,20,-1,1"], "--region"),
 ])
 def test_bad_squad_input_is_one_line_and_exit_2(tmp_path, capsys, args, words):
-    code = main(["atlas", *args, "--data", str(tmp_path / "squad.db"), "--workers", "0",
+    code = main(["atlas", *args, "--workers", "0", "--data", str(tmp_path / "squad.db"),
                  "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and words in err[0], err
     assert not (tmp_path / "out").exists()  # nothing written
     assert not (tmp_path / "squad.db").exists()  # a read changes nothing on disk
+
+
+def test_a_scheduler_that_cannot_be_reached_is_one_line_before_any_folder(tmp_path, capsys):
+    code = main(["atlas", "--squad", "academy", "--scheduler", "tcp://127.0.0.1:9",
+                 "--out", str(tmp_path / "out")])  # (Dask tries for its 10 s)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--scheduler 'tcp://127.0.0.1:9' cannot be " \
+        "reached" in err[0], err
+    assert not (tmp_path / "out").exists()
 
 
 def lines(path: Path) -> list[str]:

@@ -141,11 +141,25 @@ def stores(base: Scenario, squad: Sequence[Pair], region, spacing_m: float, seed
     return made
 
 
+def reachable(scheduler: str) -> None:
+    """An AtlasError naming the scheduler if no client can connect to it."""
+    from dask.distributed import Client
+
+    try:
+        Client(scheduler, timeout="10s").close()
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise atlas.AtlasError(f"{atlas.FIELDS['scheduler']} {scheduler!r} cannot be reached: "
+                               f"{exc}", "scheduler") from None
+
+
 def run(base: Scenario, squad: Sequence[Pair], region, spacing_m: float, seed: int,
         out: str | Path, workers: int = 0, scheduler: str | None = None,
         coords: str = "metres",
         progress: Callable[[SquadProgress], None] | None = None) -> list[PairResult]:
     """Every pair's atlas (resumed where it stopped), then squad.csv and squad.png."""
+    atlas.grid(region, spacing_m)
+    if scheduler is not None:
+        reachable(scheduler)  # before any folder is made
     made = stores(base, squad, region, spacing_m, seed, out, coords)
     cluster = None
     try:
