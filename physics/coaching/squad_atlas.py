@@ -157,13 +157,15 @@ def run(base: Scenario, squad: Sequence[Pair], region, spacing_m: float, seed: i
         coords: str = "metres",
         progress: Callable[[SquadProgress], None] | None = None) -> list[PairResult]:
     """Every pair's atlas (resumed where it stopped), then squad.csv and squad.png."""
-    atlas.grid(region, spacing_m)
+    spots = atlas.grid(region, spacing_m)
     if scheduler is not None:
         reachable(scheduler)  # before any folder is made
     made = stores(base, squad, region, spacing_m, seed, out, coords)
+    keys = {atlas.spot_key(s) for s in spots}
+    missing = any(not keys <= store.done().keys() for _, store in made)
     cluster = None
     try:
-        if workers > 0 and scheduler is None:
+        if workers > 0 and scheduler is None and missing:
             # One cluster for the night: each pair's atlas.run connects to it.
             from dask.distributed import LocalCluster
 
