@@ -125,7 +125,7 @@ def test_a_chosen_players_atlas_from_a_squad_folder(app, tmp_path, monkeypatch):
     assert app.state.player.name == "elite"
     note = panel.note.content
     assert "**youth** against the elite keeper: 4 of 4 spots (done)" in note
-    assert "By zone: 21.5-27.5 m out central" in note and " %" in note
+    assert "Mean by zone: 21.5-27.5 m out: central " in note and " %" in note
     # The squad folder's players are offered, and a keeper he has no atlas against is
     # answered with the ones he has.
     assert {"youth", "academy"} <= set(panel.who.options)

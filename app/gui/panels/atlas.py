@@ -89,13 +89,14 @@ def keeper_words(name: str) -> str:
 
 
 def zone_words(rows: list[dict]) -> str:
-    """The mean P(goal) of each zone the atlas has spots in, as a coach reads it."""
-    parts = []
+    """The mean P(goal) of each zone the atlas has spots in, band by band, as a coach
+    reads it: "under 21.5 m out: central 13 %, angled 34 %; ..."."""
+    bands: dict[str, list[str]] = {}
     for zone, p in squad_atlas.zone_means(rows).items():
         if p is not None:
             band, side = squad_atlas.ZONE_WORDS[zone]
-            parts.append(f"{band} {side} {100 * p:.0f} %")
-    return "; ".join(parts)
+            bands.setdefault(band, []).append(f"{side} {100 * p:.0f} %")
+    return "; ".join(f"{band}: {', '.join(sides)}" for band, sides in bands.items())
 
 
 class AtlasPanel:
@@ -364,7 +365,8 @@ class AtlasPanel:
             where = ""
         keeper = keeper_words(job.settings.keeper)
         state = ("stopped" if job.cancelled else "computing" if job.todo else "done")
-        zones = f" By zone: {zone_words(job.rows)}." if job.rows and state == "done" else ""
+        zones = (f" Mean by zone: {zone_words(job.rows)}." if job.rows and state == "done"
+                 else "")
         self.note.content = (f"**{html.escape(job.settings.player)}** against "
                              f"{html.escape(keeper)}: {done} of {job.total} spots ({state}). "
                              f"{where}.{zones} Dark: rarely scores; yellow: the best spots. "
