@@ -110,6 +110,21 @@ def test_a_scheduler_that_cannot_be_reached_is_one_line_before_any_folder(tmp_pa
     assert not (tmp_path / "out").exists()
 
 
+def test_named_keepers_stand_where_the_scenarios_keeper_stands():
+    from app.cli.atlas import squad_keepers
+    from app.cli.main import build_parser
+
+    args = build_parser().parse_args(["atlas", "--squad", "academy", "--keepers",
+                                      "league,elite,none"])
+    base = load("default")
+    league, elite, empty = squad_keepers(args, base)
+    # One name, one keeper: the folder academy__league is the same atlas with or
+    # without --keepers league.
+    assert league == base.keeper and empty is None
+    assert elite.profile == load_profile("elite")
+    assert elite.depth_m == base.keeper.depth_m == 0.82 and elite.offset_m is None
+
+
 def lines(path: Path) -> list[str]:
     return path.read_text().splitlines() if path.exists() else []
 
@@ -146,7 +161,7 @@ def test_a_killed_squad_run_resumes_to_the_same_tables(tmp_path):
     assert lines(first)[:len(kept)] == kept and len(lines(first)) == 4
     # The same tables as a run that was never stopped.
     base = load("default")
-    keepers = [Keeper(load_profile("league"))]  # --keepers league: the usual set-up
+    keepers = [base.keeper]  # --keepers league: the scenario's own league keeper
     squad = squad_atlas.pairs([load_player("academy"), load_player("youth")], keepers)
     squad_atlas.run(base, squad, REGION, 2.0, 0, tmp_path / "ref")
     for name in ("academy__league/atlas.csv", "youth__league/atlas.csv", "squad.csv"):

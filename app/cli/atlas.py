@@ -64,7 +64,8 @@ def add_parser(sub) -> None:
                      "shipped names or JSON paths)")
     p.add_argument("--keepers", metavar="NAMES",
                    help="with --squad: comma-separated keepers, e.g. league,elite (shipped "
-                   "names, JSON paths or none); default: the scenario's keeper")
+                   "names, JSON paths or none), each where the scenario's keeper stands; "
+                   "default: the scenario's keeper")
     p.add_argument("--scenario", default="default", help="shipped name or a JSON path (its "
                    "air, ball, goal, wall and keeper; the ball and the wall move to each spot)")
     p.add_argument("--spacing", type=finite_float, default=1.0, metavar="M",
@@ -196,20 +197,32 @@ def squad_players(args: argparse.Namespace) -> list:
 
 
 def squad_keepers(args: argparse.Namespace, scenario) -> list:
-    """--keepers' keepers in their usual set-up (None: an empty goal); without it, the
-    scenario's own keeper."""
+    """--keepers' keepers (None: an empty goal) where the scenario's keeper stands;
+    without it, the scenario's own keeper.
+
+    An atlas's settings name its keeper's profile only, so in one scenario one name
+    must be one keeper: `--keepers league` is the default scenario's own league keeper
+    (0.82 m off his line, as the league fit has him), not the usual 1 m of `--keeper`,
+    and a squad folder started without --keepers resumes with it unchanged."""
+    import dataclasses
+
     from physics.keeper import KeeperError, resolve
 
+    own = scenario.keeper
     if args.keepers is None:
-        return [scenario.keeper]
+        return [own]
     if args.keeper is not None:
         raise UsageError("give --keeper or --keepers, not both")
     keepers = []
     for name in names(args.keepers, "--keepers"):
         try:
-            keepers.append(resolve(name))
+            keeper = resolve(name)
         except KeeperError as exc:
             raise UsageError(f"--keepers: {exc}") from None
+        if keeper is not None and own is not None:
+            keeper = own if own.profile == keeper.profile else dataclasses.replace(
+                keeper, depth_m=own.depth_m, offset_m=own.offset_m)
+        keepers.append(keeper)
     return keepers
 
 
