@@ -197,32 +197,21 @@ def squad_players(args: argparse.Namespace) -> list:
 
 
 def squad_keepers(args: argparse.Namespace, scenario) -> list:
-    """--keepers' keepers (None: an empty goal) where the scenario's keeper stands;
-    without it, the scenario's own keeper.
-
-    An atlas's settings name its keeper's profile only, so in one scenario one name
-    must be one keeper: `--keepers league` is the default scenario's own league keeper
-    (0.82 m off his line, as the league fit has him), not the usual 1 m of `--keeper`,
-    and a squad folder started without --keepers resumes with it unchanged."""
-    import dataclasses
-
+    """--keepers' keepers (None: an empty goal) where the scenario's keeper stands
+    (physics/coaching/squad_atlas.py `placed_like`); without it, the scenario's own."""
+    from physics.coaching.squad_atlas import placed_like
     from physics.keeper import KeeperError, resolve
 
-    own = scenario.keeper
     if args.keepers is None:
-        return [own]
+        return [scenario.keeper]
     if args.keeper is not None:
         raise UsageError("give --keeper or --keepers, not both")
     keepers = []
     for name in names(args.keepers, "--keepers"):
         try:
-            keeper = resolve(name)
+            keepers.append(placed_like(resolve(name), scenario.keeper))
         except KeeperError as exc:
             raise UsageError(f"--keepers: {exc}") from None
-        if keeper is not None and own is not None:
-            keeper = own if own.profile == keeper.profile else dataclasses.replace(
-                keeper, depth_m=own.depth_m, offset_m=own.offset_m)
-        keepers.append(keeper)
     return keepers
 
 

@@ -15,6 +15,7 @@ and a summary a coach reads in a minute.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import hashlib
 import io
 import json
@@ -67,6 +68,19 @@ def folder_name(player: str, keeper: str) -> str:
             safe = f"{safe[:60]}-{hashlib.sha256(name.encode()).hexdigest()[:6]}"
         parts.append(safe)
     return PAIR_SEP.join(parts)
+
+
+def placed_like(keeper: Keeper | None, own: Keeper | None) -> Keeper | None:
+    """A named keeper where the scenario's own keeper stands (his depth and offset;
+    the usual set-up in a scenario without one). An atlas's settings name the keeper's
+    profile only, so in one scenario one name must be one keeper: "league" in the
+    default scenario is its own league keeper, 0.82 m off his line as the league fit
+    has him, whether the scenario or a list named him."""
+    if keeper is None or own is None:
+        return keeper
+    if own.profile == keeper.profile:
+        return own
+    return dataclasses.replace(keeper, depth_m=own.depth_m, offset_m=own.offset_m)
 
 
 @dataclass(frozen=True)

@@ -191,8 +191,8 @@ class AtlasPanel:
         if not isinstance(name, str) or name not in shipped_keepers():
             self.notify_client(client, "No such keeper", f"{str(name)[:80]!r} is not a keeper")
             return False, None
-        try:
-            return True, Keeper(load_profile(name))
+        try:  # where the situation's keeper stands, as `atlas --squad` has him
+            return True, squad_atlas.placed_like(Keeper(load_profile(name)), own)
         except KeeperError as exc:
             self.notify_client(client, "No such keeper", str(exc))
             return False, None
@@ -320,7 +320,7 @@ class AtlasPanel:
         elif own is not None and own.profile.name == settings.keeper:
             keeper = own  # the situation's, in its own set-up
         elif settings.keeper in shipped_keepers():
-            keeper = Keeper(load_profile(settings.keeper))
+            keeper = squad_atlas.placed_like(Keeper(load_profile(settings.keeper)), own)
         else:
             keeper = own  # a keeper from a file of its own: not known here
         base = base.replace(keeper=keeper)
