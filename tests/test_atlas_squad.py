@@ -80,6 +80,22 @@ def test_each_pair_has_a_folder_of_its_own():
         squad_atlas.pairs([], keepers)
 
 
+def test_a_squad_folder_is_read_by_its_settings_not_its_folder_names(tmp_path):
+    good = atlas.Settings("Jamie", "elite", "default", REGION, 2.0, 0)
+    atlas.Store(tmp_path / "anything", good)
+    for name, text in (("list", json.dumps({"key": "x", "settings": {
+            **dataclasses.asdict(good), "player": ["Jamie"]}})),
+                       ("torn", '{"key": "x", "sett'), ("empty", "")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "settings.json").write_text(text)
+    (tmp_path / "a-file").write_text("not a folder")
+    found = squad_atlas.atlases(tmp_path)
+    assert [(s.player, d.name) for s, d in found] == [("Jamie", "anything")]
+    assert squad_atlas.find(tmp_path, "Jamie", "elite") == tmp_path / "anything"
+    assert squad_atlas.find(tmp_path, "Jamie", "league") is None
+    assert squad_atlas.atlases(tmp_path / "missing") == []
+
+
 @pytest.mark.parametrize("args, words", [
     (["--squad", "nobody"], "--squad: no player profile named 'nobody'"),
     (["--squad", "academy", "--keepers", "nobody"], "--keepers: no keeper profile"),

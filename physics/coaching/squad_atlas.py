@@ -342,9 +342,16 @@ def saved_settings(directory: Path) -> atlas.Settings | None:
     try:
         meta = json.loads((directory / "settings.json").read_text())
         s = meta["settings"]
-        return atlas.Settings(**{**s, "region": tuple(s["region"])})
+        settings = atlas.Settings(**{**s, "region": tuple(s["region"])})
     except (OSError, ValueError, KeyError, TypeError):
         return None
+    # A file edited by hand (or another program's) must not hand the app a list for a
+    # name: only the types an atlas writes are taken.
+    names_ok = all(isinstance(v, str) and len(v) <= 200
+                   for v in (settings.player, settings.keeper, settings.scenario))
+    numbers_ok = len(settings.region) == 4 and all(
+        isinstance(v, (int, float)) for v in (*settings.region, settings.spacing_m))
+    return settings if names_ok and numbers_ok and isinstance(settings.seed, int) else None
 
 
 def atlases(folder: str | Path) -> list[tuple[atlas.Settings, Path]]:

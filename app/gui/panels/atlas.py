@@ -5,7 +5,8 @@ DIR`: the chosen player's atlas against the chosen keeper). The player is the on
 picked in Ball & scenario or any profile (the squad's, the shipped ones, or one
 of the squad folder's); the keeper the situation's or a shipped one. Tapping a
 coloured spot moves the ball there, with the standard wall and the atlas's keeper
-in his usual set-up, and shows the kick that scores most often from it.
+(where the situation's keeper stands), and shows the kick that scores most often
+from it.
 
 The computing is the worker's (app/gui/worker.py `do_atlas`: one block of spots at a
 time, so the scene stays live); this panel only checks the values and sets the
@@ -36,6 +37,7 @@ SPACINGS = {"3 m (about a minute)": 3.0, "2 m (a few minutes)": 2.0,
             "1 m (slow: many minutes)": 1.0}
 WIDTHS = {"in front of goal (up to 20 m across)": 20.0, "the whole width": PITCH_HALF_WIDTH_M}
 MAX_PATH_CHARS = 300
+MAX_FOLDER_PLAYERS = 200  # a squad folder's names offered in Atlas of
 PICKED = "the player picked in Ball & scenario"
 SITUATION_KEEPER = "the situation's keeper"
 NO_KEEPER_WORDS = "no keeper (an empty goal)"
@@ -179,8 +181,8 @@ class AtlasPanel:
         return name, profiles.get(name)
 
     def chosen_keeper(self, client) -> tuple[bool, object]:
-        """(ok, the keeper: a Keeper in his usual set-up, None for an empty goal, or
-        the situation's own)."""
+        """(ok, the keeper: a shipped one where the situation's keeper stands, None for
+        an empty goal, or the situation's own)."""
         name = self.against.value
         with self.state.lock:
             own = self.state.scenario.keeper
@@ -279,7 +281,8 @@ class AtlasPanel:
         if not found:
             return folder  # neither kind: load_saved says so in its words
         with self.lock:
-            self.folder_players = list(dict.fromkeys(s.player for s, _ in found))
+            self.folder_players = list(dict.fromkeys(s.player for s, _ in found))[
+                :MAX_FOLDER_PLAYERS]
         self.refresh_players()
         name, _ = self.chosen_player(event.client)
         ok, keeper = self.chosen_keeper(event.client)
@@ -329,6 +332,7 @@ class AtlasPanel:
                 self.state.atlas.cancelled = True
             self.state.atlas = AtlasJob(settings, base, None, [], rows, len(rows))
         self.worker.signal("atlas")
+
     def on_show(self, event) -> None:
         if not isinstance(self.show.value, bool):
             return
