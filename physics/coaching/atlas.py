@@ -67,7 +67,7 @@ WARM_GENERATIONS = 24
 WARM_PATIENCE = 6
 NEEDLE_EVALUATIONS = 3000  # the cold start's needle solve (the default method needs ~1000)
 # The kinds of kick a block's first spot is searched from (the league's names).
-COLD_KINDS = ("over", "over_far", "round")
+COLD_KINDS = ("over_far", "round")
 COLD_RESTARTS = 1  # runs of the search from each kind's aimed kick
 REPAIR_DROP = 0.015  # a warm spot scoring this much less than its neighbour is searched cold
 
@@ -216,20 +216,24 @@ def solve_spot(base: Scenario, player: PlayerProfile, spot: tuple[float, float],
 
 
 def solve_cold(s: Scenario, player: PlayerProfile, seed: int):
-    """A block's first spot: the forgiving search from each of COLD_KINDS' aimed
-    kicks (physics/realism/population.py: the kinds of kick league takers choose
-    between), and the bests raced on fresh draws.
+    """A block's first spot: the whole forgiving search from the needle kick, one
+    run from each of COLD_KINDS' aimed kicks (physics/realism/population.py: the
+    kinds of kick league takers choose between), and the bests raced on fresh
+    draws.
 
     One search from the needle kick lands in a poorer kind of kick about one time
     in five (a curler where a dipper scores more), and a block's warm starts would
     carry its kind along the row (benchmarks/atlas_warm.py, docs/scale.md)."""
     from physics.realism.population import KICK_TYPES, candidate_scenario
-    from physics.solvers import solve
+    from physics.solvers import Budget, solve
     from physics.solvers.race import race
 
     kinds = {k.name: k for k in KICK_TYPES}
-    tries = []
-    for i, name in enumerate(COLD_KINDS):
+    # The whole search from the needle kick (the set piece's target is the wall's
+    # top corner: the league's "over the wall"), then one run from each other kind.
+    tries = [solve(s, "default", seed=seed, objective="forgiving", player=player,
+                   budget=Budget(evaluations=NEEDLE_EVALUATIONS), compare_needle=False)]
+    for i, name in enumerate(COLD_KINDS, start=1):
         aimed = solve(candidate_scenario(s, kinds[name]), "default", seed=seed + i,
                       max_evaluations=NEEDLE_EVALUATIONS)
         tries.append(solve(s, "default", seed=seed + i, objective="forgiving", player=player,
