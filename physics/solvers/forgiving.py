@@ -24,8 +24,11 @@ he can get to.
 
 `ForgivingSearch`, CMA-ES (physics/solvers/cmaes.py) on the unit cube of the
 player's ranges, starts from the needle solution; the pipeline
-(physics/solvers/__init__.py) runs both on the one engine. The reported P(goal)
-comes from fresh draws (another seed), not the ones optimised on.
+(physics/solvers/pipeline.py `search_forgiving`) runs it three times on J read
+from a pool of flown copies (physics/solvers/pool.py) and races the bests
+(physics/solvers/race.py, whose judge is `ForgivingObjective`: fresh common
+draws per candidate). The reported P(goal) comes from fresh draws (another
+seed), not the ones optimised on.
 """
 
 from __future__ import annotations
@@ -53,7 +56,7 @@ PREFERENCE_WEIGHT = 0.05
 LAUNCH_RANGE_DEG = (-2.0, 35.0)
 AZIMUTH_RANGE_DEG = (-25.0, 25.0)
 TILT_RANGE_DEG = (-180.0, 180.0)
-GENERATIONS = 40
+GENERATIONS = 40  # a run's, in the pipeline's search (three runs)
 STALL_COST = 1e-3  # a tenth of a point of P(goal): less is no progress
 TILT = 4  # the column of the spin-axis tilt among the searched terms
 
