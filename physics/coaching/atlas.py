@@ -67,7 +67,7 @@ WARM_GENERATIONS = 24
 WARM_PATIENCE = 6
 NEEDLE_EVALUATIONS = 3000  # the cold start's needle solve (the default method needs ~1000)
 # The kinds of kick a block's first spot is searched from (the league's names).
-COLD_KINDS = ("over_far", "round")
+COLD_KINDS = ("over_far", "round", "low")
 COLD_RESTARTS = 1  # runs of the search from each kind's aimed kick
 REPAIR_DROP = 0.015  # a warm spot scoring this much less than its neighbour is searched cold
 
@@ -168,8 +168,8 @@ def spot_key(spot: tuple[float, float]) -> str:
 
 
 def solve_spot(base: Scenario, player: PlayerProfile, spot: tuple[float, float], seed: int,
-               start_terms: np.ndarray | None = None, expect_p: float | None = None
-               ) -> tuple[dict, np.ndarray]:
+               start_terms: np.ndarray | list[np.ndarray] | None = None,
+               expect_p: float | None = None) -> tuple[dict, np.ndarray]:
     """One spot's row and its kick's launch terms (the next spot's warm start).
 
     Warm-started (`start_terms`, the neighbour's kick), a spot whose kick scores
@@ -183,7 +183,11 @@ def solve_spot(base: Scenario, player: PlayerProfile, spot: tuple[float, float],
     s = player.for_scenario(set_piece(base, spot))
     start = None
     if start_terms is not None:
-        start = Kick.from_genes(genes_from_terms(start_terms, s)[0])
+        # Several neighbours' kicks (the one before along the row and the mirror
+        # image's): the race on this spot picks the start.
+        starts = [Kick.from_genes(genes_from_terms(np.atleast_2d(t), s)[0])
+                  for t in (start_terms if isinstance(start_terms, list) else [start_terms])]
+        start = starts[race(s, player, starts, seed).winner] if len(starts) > 1 else starts[0]
     # A spot from which no kick scores would spend the paper's whole budget on the
     # needle; the forgiving search needs only a start.
     warm = {} if start is None else dict(
@@ -262,12 +266,15 @@ def solve_block(base: Scenario, player: PlayerProfile, spots: list[tuple[float, 
         # found: 0.9 % against 10.2 %, tests/test_atlas.py).
         new_side = 1 if spot[1] > 0 else -1
         expect = rows[-1]["p_goal"] if rows else None
-        if new_side != side:
-            mirror = round(-spot[1], 6)
-            terms = mirrored(solved.get(mirror, (None, None))[0])
-            expect = solved.get(mirror, (None, None))[1]
+        mirror, mirror_p = solved.get(round(-spot[1], 6), (None, None))
+        starts = [] if terms is None or new_side != side else [terms]
+        if mirror is not None:
+            # The mirror image's kick, mirrored, is this spot's best kick if the mirror
+            # spot's was (the model is left-right symmetric): it races the neighbour's.
+            starts.append(mirrored(mirror))
+            expect = max(expect or 0.0, mirror_p)
         side = new_side
-        row, terms = solve_spot(base, player, spot, seed, terms, expect)
+        row, terms = solve_spot(base, player, spot, seed, starts or None, expect)
         solved[round(spot[1], 6)] = (terms, row["p_goal"])
         rows.append(row)
     return rows

@@ -178,12 +178,12 @@ def solve(
         raise SolverError("the forgiving objective needs a player: whose scatter should the "
                           "kick forgive?")
     optimizer = make_optimizer(method, scenario, seed, bounds)
+    forgiving = objective == "forgiving"
     if budget is None:
         budget = budget_for(scenario, method, generations, time_budget_s, target_cost)
         if max_evaluations is not None:
             budget = Budget(max_evaluations, budget.generations, budget.seconds,
                             budget.target_cost)
-    forgiving = objective == "forgiving"
     span = (0.0, NEEDLE_SHARE) if forgiving else (0.0, 1.0)
     if forgiving and start is not None:
         result, needle, span = None, start, (0.0, 1.0)
