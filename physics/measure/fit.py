@@ -52,6 +52,7 @@ from physics.measure.camera import (
     project_params,
     solve_camera,
 )
+from physics.measure.refine import Refiner
 from physics.measure.render import POST_THICKNESS_M
 from physics.measure.track import Detections, Track, detect, follow, pick, probe
 from physics.scenario import Scenario
@@ -290,6 +291,18 @@ class Observations:
     tap_sd_px: np.ndarray  # (5,)
     rest_radius_px: float
     centre_px: tuple[float, float]
+    # Each frame's centre's and radius's uncertainty (px): the streak fit's own, with a
+    # floor (streak.py); a centroid's TRACK_SD_PX and radius_sd when it was not fitted.
+    sd_px: np.ndarray | None = None
+    radius_sd_px: np.ndarray | None = None
+
+    def track_sd(self) -> np.ndarray:
+        return np.full(len(self.frames), TRACK_SD_PX) if self.sd_px is None else self.sd_px
+
+    def size_sd(self) -> np.ndarray:
+        if self.radius_sd_px is not None:
+            return self.radius_sd_px
+        return radius_sd(np.where(np.isfinite(self.radius_px), self.radius_px, 1.0))
 
     def times(self) -> np.ndarray:
         return self.frames / self.fps + (self.uv_px[:, 1] / self.height_px - 0.5) \
@@ -301,14 +314,14 @@ def residuals(x: np.ndarray, model: FlightModel, obs: Observations) -> np.ndarra
     x_kick, x_cam = x[:N_KICK], x[N_KICK:N_KICK + N_CAMERA]
     pos = model.positions(x_kick, obs.times())
     uv, depth = project_params(x_cam, obs.centre_px, pos)
-    track = ((uv - obs.uv_px) / TRACK_SD_PX).ravel()
+    track = ((uv - obs.uv_px) / obs.track_sd()[:, None]).ravel()
     seen_r = np.isfinite(obs.radius_px)
     # The blobs' scale against the ball's true size is an unknown of its own (x[-1]):
     # the codec's blur and the threshold shrink or swell every blob alike, and only
     # how the size changes along the flight is the blobs' to tell.
     r_model = math.exp(x_cam[6] + x[-1]) * model.radius_m / np.maximum(depth, 1e-3)
     sizes = np.where(seen_r, (r_model - np.where(seen_r, obs.radius_px, 0.0))
-                     / radius_sd(np.where(seen_r, obs.radius_px, 1.0)), 0.0)
+                     / obs.size_sd(), 0.0)
     tuv, tdepth = project_params(x_cam, obs.centre_px, obs.world_taps_m)
     taps = ((tuv - obs.taps_px) / obs.tap_sd_px[:, None]).ravel()
     radius = math.exp(x_cam[6]) * model.radius_m / max(float(tdepth[4]), 1e-3)
@@ -400,10 +413,14 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
     tap_sd = np.array([TAP_SD_PX] * 4 + [REST_SD_PX])
     rest = np.array(det.rest_px)
 
-    def observations(frames: np.ndarray, uv: np.ndarray, radius: np.ndarray
+    def observations(frames: np.ndarray, uv: np.ndarray, radius: np.ndarray,
+                     sd: np.ndarray | None = None, r_sd: np.ndarray | None = None
                      ) -> Observations:
         return Observations(frames, uv, radius, info.fps, info.height_px, readout_s, world,
-                            taps_px, tap_sd, det.rest_radius_px, camera_fit.camera.centre_px)
+                            taps_px, tap_sd, det.rest_radius_px, camera_fit.camera.centre_px,
+                            sd, r_sd)
+
+    refiner = Refiner(det)
 
     keep = np.linalg.norm(track.uv_px - rest, axis=1) > 2.0 * det.rest_radius_px
     frames, uv, radius = track.frames[keep], track.uv_px[keep], track.radius_px[keep]
@@ -420,7 +437,7 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
         x = _solve(model, obs, x, "soft_l1", max_nfev=60).x
     # The model as the gate: every frame's candidate nearest the fitted flight.
     for _ in range(2):
-        frames, uv, radius = _regate(model, x, det, obs, info)
+        frames, uv, radius, sd, r_sd = _regate(model, x, det, obs, info, refiner)
         used = _used(model, x, frames, uv, info.fps, rest, det.rest_radius_px)
         # Not over the goal's frame (part of the ball hidden in its white).
         camera = camera_fit.camera.with_params(x[N_KICK:N_KICK + N_CAMERA])
@@ -428,9 +445,10 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
                                        model.radius_m)
         used &= frame_clearance_px(camera, scenario, uv) > ball_r + FRAME_MARGIN_PX
         _enough(int(used.sum()), "near the fitted flight")
-        frames, uv, radius = frames[used], uv[used], radius[used]
-        obs = observations(frames, uv, radius)
-        obs = observations(frames, uv, _size_gate(model, x, obs))
+        frames, uv, radius, sd, r_sd = (frames[used], uv[used], radius[used], sd[used],
+                                        r_sd[used])
+        obs = observations(frames, uv, radius, sd, r_sd)
+        obs = observations(frames, uv, _size_gate(model, x, obs), sd, r_sd)
         check_cancel()
         result = _solve(model, obs, x, "linear")
         x = result.x
@@ -473,17 +491,22 @@ def _enough(n: int, where: str) -> None:
                            "the whole flight in view)")
 
 
-def _regate(model: FlightModel, x: np.ndarray, det: Detections, obs: Observations, info
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each frame's candidate nearest the flight's reprojection, within the gate."""
+def _regate(model: FlightModel, x: np.ndarray, det: Detections, obs: Observations, info,
+            refiner: Refiner) -> tuple[np.ndarray, ...]:
+    """Each frame's candidate nearest the flight's reprojection, within the gate, its
+    centre and radius refined by the streak fit (refine.py) where it fits: (frames,
+    pixels, radii, their sd, the radii's sd); a frame not refined keeps its blob's
+    centroid (TRACK_SD_PX) and no radius."""
     x_kick, x_cam = x[:N_KICK], x[N_KICK:N_KICK + N_CAMERA]
-    res = residuals(x, model, obs)[: 2 * len(obs.frames)].reshape(-1, 2) * TRACK_SD_PX
+    res = residuals(x, model, obs)[: 2 * len(obs.frames)].reshape(-1, 2) \
+        * obs.track_sd()[:, None]
     spread = 1.4826 * float(np.median(np.linalg.norm(res, axis=1))) if len(res) else 1.0
     gate = max(GATE_MIN_PX, GATE_SIGMAS * spread)
     t_line, _, _ = model.end(x_kick)
     last = min(len(det.candidates) - 1, int(math.ceil(t_line * info.fps)) + 1)
     first = max(1, int(math.floor(x_kick[5] * info.fps)))
-    frames, uvs, radii = [], [], []
+    focal = math.exp(x_cam[6])
+    rows = []
     for k in range(first, last + 1):
         cands = det.candidates[k]
         if not cands:
@@ -493,16 +516,25 @@ def _regate(model: FlightModel, x: np.ndarray, det: Detections, obs: Observation
         t0 = np.array([k / info.fps])
         pred, depth = project_params(x_cam, obs.centre_px, model.positions(x_kick, t0))
         t = t0 + (pred[0, 1] / info.height_px - 0.5) * obs.readout_s
-        pred, depth = project_params(x_cam, obs.centre_px, model.positions(x_kick, t))
+        # The flight's image half a frame either side: the blur of a 180-degree shutter,
+        # where the streak fit starts.
+        around = np.concatenate([t, t - 0.25 / info.fps, t + 0.25 / info.fps])
+        pred, depth = project_params(x_cam, obs.centre_px, model.positions(x_kick, around))
         if depth[0] <= 0:
             continue
         picked = pick(cands, pred[0], gate)
-        if picked is not None:
-            frames.append(k)
-            uvs.append(picked[0])
-            radii.append(picked[1])
-    return (np.array(frames, dtype=np.int64), np.array(uvs).reshape(-1, 2),
-            np.array(radii, dtype=np.float64))
+        if picked is None:
+            continue
+        uv, radius, sd, r_sd = picked[0], math.nan, TRACK_SD_PX, math.nan
+        if math.isfinite(picked[1]):  # one whole blob: fit it
+            i = int(np.argmin([math.hypot(c.u_px - uv[0], c.v_px - uv[1]) for c in cands]))
+            got = refiner.at(k, i, focal * model.radius_m / float(depth[0]), pred[2] - pred[1])
+            if got is not None and float(np.linalg.norm(got.uv_px - pred[0])) <= gate:
+                uv, radius, sd, r_sd = got.uv_px, got.radius_px, got.sd_px, got.radius_sd_px
+        rows.append((k, uv[0], uv[1], radius, sd, r_sd))
+    out = np.array(rows, dtype=np.float64).reshape(-1, 6)
+    return (out[:, 0].astype(np.int64), out[:, 1:3].copy(), out[:, 3].copy(),
+            out[:, 4].copy(), out[:, 5].copy())
 
 
 def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
@@ -549,7 +581,7 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
           "azimuth_deg": float(sd_k[2]), "spin_rpm": float(sd_d[0]),
           "tilt_deg": float(min(sd_d[1], 180.0)), "bend_left_m": float(sd_d[2]),
           "strike_s": float(sd_k[5])}
-    track_res = result.fun[:n_track].reshape(-1, 2) * TRACK_SD_PX
+    track_res = result.fun[:n_track].reshape(-1, 2) * obs.track_sd()[:, None]
     rms = float(np.sqrt(np.mean(np.sum(track_res**2, axis=1))))
     camera = camera_fit.camera.with_params(x[N_KICK:N_KICK + N_CAMERA])
     notes = []

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from physics.measure import MeasureError, Stopped
+from physics.measure import MeasureError, Stopped, streak
 
 # Bounds of a clip (the CLI's and the app's): a free kick lasts about a second, so
 # 20 s is plenty; 2400 frames is 20 s at 120 fps; 4K is the largest phone video.
@@ -103,6 +103,18 @@ class Candidate:
     # eigenvalue of its weighted second moments (a disc of radius r has r^2 / 4
     # along any axis, and motion blur stretches only the other).
     radius_px: float = 0.0
+    # The blob's bounding box (x0, y0, x1, y1) at the tracker's size, and the frame's
+    # pixels round it (Crop): what the streak fit (streak.py) refines the centre on.
+    box: tuple[int, int, int, int] = (0, 0, 0, 0)
+
+
+@dataclass(frozen=True)
+class Crop:
+    """A frame's pixels round a candidate, at the tracker's size: its top left pixel."""
+
+    x0: int
+    y0: int
+    image: np.ndarray  # BGR uint8
 
 
 @dataclass(frozen=True)
@@ -115,6 +127,11 @@ class Detections:
     rest_px: tuple[float, float]  # the ball at rest: its blob's centroid
     rest_radius_px: float  # from its blob's area
     threshold: float
+    # The still background at the tracker's size: the first frame with the ball's
+    # spot from the late still (streak.py fits the ball against it).
+    background: np.ndarray | None = None
+    crops: tuple[tuple[Crop | None, ...], ...] = ()  # per frame, per candidate
+    scale: tuple[float, float] = (1.0, 1.0)  # the clip's pixels per tracker pixel
 
 
 @dataclass(frozen=True)
@@ -341,7 +358,8 @@ def blobs(diff: np.ndarray, threshold: float, max_area_px: float) -> tuple[Candi
         minor = 0.5 * (cxx + cyy) - math.sqrt(max(0.25 * (cxx - cyy) ** 2 + cxy * cxy, 0.0))
         # +0.5: a pixel's centre, the convention of the camera model; + the box's corner.
         out.append(Candidate(mu_x + 0.5 + x0, mu_y + 0.5 + y0, area,
-                             2.0 * math.sqrt(max(minor, 0.0))))
+                             2.0 * math.sqrt(max(minor, 0.0)),
+                             (int(x + x0), int(y + y0), int(x + x0 + w), int(y + y0 + h))))
         if len(out) >= MAX_CANDIDATES:
             break
     return tuple(out)
@@ -382,8 +400,15 @@ def ball_at_rest(first: np.ndarray, late: np.ndarray, ball_px, threshold: float
     noise_floor = threshold / NOISE_FACTOR
     cover = np.clip((sub - noise_floor) / max(contrast - noise_floor, 1.0), 0.0, 1.0)
     area = float(cover[grown].sum())
-    return ((float(cents[best][0]) + 0.5, float(cents[best][1]) + 0.5),
-            math.sqrt(area / math.pi))
+    centre = (float(cents[best][0]) + 0.5, float(cents[best][1]) + 0.5)
+    radius = math.sqrt(area / math.pi)
+    # Then the fitted disc (streak.py, no blur) against the late still: the centre and
+    # radius of a lit ball whose dim side the threshold loses.
+    fitted = streak.fit(first, late, centre[0], centre[1], radius, still=True)
+    if fitted is not None and math.hypot(fitted.u_px - centre[0], fitted.v_px - centre[1]) \
+            < radius and 0.7 * radius < fitted.radius_px < 1.4 * radius:
+        return (fitted.u_px, fitted.v_px), fitted.radius_px
+    return centre, radius
 
 
 def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
@@ -413,14 +438,18 @@ def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
         rest_small, rest_r_small = ball_at_rest(first, late, (u / sx, v / sy), threshold)
         max_area = MAX_AREA_FACTOR * math.pi * max(rest_r_small, 2.0) ** 2
 
+        background = still_background(first, late, rest_small, rest_r_small)
+
         def found(frame: np.ndarray) -> tuple[Candidate, ...]:
             cands = blobs(changed(frame, first, late), threshold, max_area)
+            crops.append(tuple(crop_round(frame, c) for c in cands))
             if sx == sy == 1.0:
                 return cands
             # Edge coordinates (a pixel's centre at +0.5) scale as the frame does.
             return tuple(Candidate(c.u_px * sx, c.v_px * sy, c.area_px * sx * sy,
-                                   c.radius_px * math.sqrt(sx * sy)) for c in cands)
+                                   c.radius_px * math.sqrt(sx * sy), c.box) for c in cands)
 
+        crops: list[tuple[Crop | None, ...]] = [()]
         per_frame = [(), found(frame1)]
         for _ in range(2, info.frames):
             if cancel is not None and cancel():
@@ -433,7 +462,37 @@ def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
         cap.release()
     rest_px = (rest_small[0] * sx, rest_small[1] * sy)
     return Detections(info, first, tuple(per_frame), rest_px,
-                      rest_r_small * math.sqrt(sx * sy), threshold)
+                      rest_r_small * math.sqrt(sx * sy), threshold, background, tuple(crops),
+                      (sx, sy))
+
+
+def still_background(first: np.ndarray, late: np.ndarray, rest_px, rest_r: float
+                     ) -> np.ndarray:
+    """The scene without the ball: the first frame, but round the ball's spot the late
+    still (the ball gone from it)."""
+    import cv2
+
+    out = first.copy()
+    mask = np.zeros(first.shape[:2], dtype=np.uint8)
+    cv2.circle(mask, (int(round(rest_px[0] - 0.5)), int(round(rest_px[1] - 0.5))),
+               int(math.ceil(1.6 * rest_r + 3)), 1, -1)
+    out[mask.astype(bool)] = late[mask.astype(bool)]
+    return out
+
+
+def crop_round(frame: np.ndarray, c: Candidate) -> Crop | None:
+    """The frame's pixels round a candidate's blob, with a margin for the ball's dim
+    edges that the threshold lost and the background beside it."""
+    x0, y0, x1, y1 = c.box
+    if x1 <= x0 or y1 <= y0:
+        return None
+    pad = int(math.ceil(5 + 0.8 * max(c.radius_px, 1.5)))
+    h, w = frame.shape[:2]
+    x0, y0 = max(0, x0 - pad), max(0, y0 - pad)
+    x1, y1 = min(w, x1 + pad), min(h, y1 + pad)
+    if (x1 - x0) > streak.MAX_CROP_PX or (y1 - y0) > streak.MAX_CROP_PX:
+        return None  # not a ball's blob (a leg, a body): the centroid stands
+    return Crop(x0, y0, frame[y0:y1, x0:x1].copy())
 
 
 def follow(det: Detections) -> Track:
