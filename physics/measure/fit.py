@@ -62,6 +62,8 @@ KICK_NAMES = ("speed_mps", "launch_deg", "azimuth_deg", "backspin_rpm", "sidespi
 N_KICK = len(KICK_NAMES)
 N_CAMERA = 7
 SIZE_SCALE_RANGE = 0.2  # the blobs' ln scale against the ball's size (see residuals)
+SIZE_OFFSET_SD_PX = 0.3  # their offset's prior (see residuals)
+SIZE_OFFSET_RANGE_PX = 2.0
 # A blob's centroid against the ball's centre: about a pixel (blur, noise, the
 # codec); the chi-square scales it up when the clip is worse.
 TRACK_SD_PX = 1.0
@@ -316,18 +318,24 @@ def residuals(x: np.ndarray, model: FlightModel, obs: Observations) -> np.ndarra
     uv, depth = project_params(x_cam, obs.centre_px, pos)
     track = ((uv - obs.uv_px) / obs.track_sd()[:, None]).ravel()
     seen_r = np.isfinite(obs.radius_px)
-    # The blobs' scale against the ball's true size is an unknown of its own (x[-1]):
-    # the codec's blur and the threshold shrink or swell every blob alike, and only
-    # how the size changes along the flight is the blobs' to tell.
-    r_model = math.exp(x_cam[6] + x[-1]) * model.radius_m / np.maximum(depth, 1e-3)
+    # The fitted radii's scale against the ball's true size is an unknown of its own
+    # (x[-2]), and so is an offset in pixels (x[-1], with a prior of SIZE_OFFSET_SD_PX):
+    # the codec's blur, a lit ball's dim side against a bright sky, swell or shrink
+    # every ball alike, by a share or by a part of a pixel, and only how the size
+    # changes along the flight is the fits' to tell. The offset's prior carries that
+    # doubt into the speed's standard error (issue 31: a ball 20 px across at the foot
+    # and 8 px at the goal reads 3 % fast when every radius is 0.2 px small).
+    offset = x[-1]
+    r_model = math.exp(x_cam[6] + x[-2]) * model.radius_m / np.maximum(depth, 1e-3) + offset
     sizes = np.where(seen_r, (r_model - np.where(seen_r, obs.radius_px, 0.0))
                      / obs.size_sd(), 0.0)
     tuv, tdepth = project_params(x_cam, obs.centre_px, obs.world_taps_m)
     taps = ((tuv - obs.taps_px) / obs.tap_sd_px[:, None]).ravel()
-    radius = math.exp(x_cam[6]) * model.radius_m / max(float(tdepth[4]), 1e-3)
+    radius = math.exp(x_cam[6]) * model.radius_m / max(float(tdepth[4]), 1e-3) + offset
     behind = 1e3 * np.minimum(np.concatenate([depth, tdepth]) - 0.3, 0.0)
     return np.concatenate([track, sizes, taps,
-                           [(radius - obs.rest_radius_px) / RADIUS_SD_PX], behind])
+                           [(radius - obs.rest_radius_px) / RADIUS_SD_PX,
+                            offset / SIZE_OFFSET_SD_PX], behind])
 
 
 def radius_sd(radius_px: np.ndarray) -> np.ndarray:
@@ -339,10 +347,10 @@ def radius_sd(radius_px: np.ndarray) -> np.ndarray:
 def _bounds() -> tuple[np.ndarray, np.ndarray]:
     lo = np.array([SPEED_RANGE_MPS[0], LAUNCH_RANGE_DEG[0], AZIMUTH_RANGE_DEG[0],
                    -SPIN_RANGE_RPM, -SPIN_RANGE_RPM, -np.inf] + [-np.inf] * N_CAMERA
-                  + [-SIZE_SCALE_RANGE])
+                  + [-SIZE_SCALE_RANGE, -SIZE_OFFSET_RANGE_PX])
     hi = np.array([SPEED_RANGE_MPS[1], LAUNCH_RANGE_DEG[1], AZIMUTH_RANGE_DEG[1],
                    SPIN_RANGE_RPM, SPIN_RANGE_RPM, np.inf] + [np.inf] * N_CAMERA
-                  + [SIZE_SCALE_RANGE])
+                  + [SIZE_SCALE_RANGE, SIZE_OFFSET_RANGE_PX])
     return lo, hi
 
 
@@ -427,7 +435,7 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
     _enough(len(frames), "followed from the spot")
     obs = observations(frames, uv, np.full(len(frames), np.nan))
     x_cam = camera_fit.camera.params()
-    x = np.concatenate([_start(model, obs, x_cam), x_cam, [0.0]])
+    x = np.concatenate([_start(model, obs, x_cam), x_cam, [0.0, 0.0]])
     # Robust first (a bad blob or two in the followed track), on the flight proper.
     for _ in range(2):
         used = _used(model, x, frames, uv, info.fps, rest, det.rest_radius_px)

@@ -16,8 +16,8 @@ from physics.measure.track import Detections
 # shading is taken as linear across it, the exposure as a box, the codec's blocks
 # as independent noise), in pixels and as a share of the radius.
 CENTRE_FLOOR_PX = 0.15
-RADIUS_FLOOR_PX = 0.05
-RADIUS_FLOOR_SHARE = 0.01
+RADIUS_FLOOR_PX = 0.15
+RADIUS_FLOOR_SHARE = 0.02
 
 
 @dataclass(frozen=True)
@@ -56,7 +56,8 @@ class Refiner:
         h, w = crop.image.shape[:2]
         bg = det.background[crop.y0:crop.y0 + h, crop.x0:crop.x0 + w]
         got = streak.fit_crop(crop.image, bg, crop.x0, crop.y0, c.u_px / sx, c.v_px / sy,
-                              radius_px / sxy, blur_px[0] / sx, blur_px[1] / sy)
+                              radius_px / sxy, blur_px[0] / sx, blur_px[1] / sy,
+                              light=det.light)
         if got is None:
             return None
         uv = np.array([got.u_px * sx, got.v_px * sy])

@@ -55,6 +55,7 @@ class Streak:
     se_radius_px: float
     rms: float  # the residual's RMS, grey levels
     contrast: float  # the ball's mean difference from the background, grey levels
+    light: tuple[float, float, float] | None = None  # toward the light (camera frame)
 
 
 def cover(xs: np.ndarray, ys: np.ndarray, u: float, v: float, r: float, du: float,
@@ -118,84 +119,119 @@ def luma(image: np.ndarray) -> np.ndarray:
 
 
 class _Problem:
-    """The crop, its background and the model's residuals for (u, v, r, du, dv)."""
+    """The crop, its background and the model's residuals for (u, v, r, du, dv), or
+    for (u, v, r, lx, ly) when the light is fitted (a ball at rest)."""
 
-    def __init__(self, image: np.ndarray, background: np.ndarray, x0: int, y0: int):
+    def __init__(self, image: np.ndarray, background: np.ndarray, x0: int, y0: int,
+                 light: tuple[float, float, float] | None = None):
         h, w = image.shape[:2]
         ys, xs = np.mgrid[0:h, 0:w]
-        self.xs = (xs + x0 + 0.5).ravel()
-        self.ys = (ys + y0 + 0.5).ravel()
-        img = luma(image).reshape(-1, 1)
-        bg = luma(background).reshape(-1, 1)
+        xs = (xs + x0 + 0.5).ravel()
+        ys = (ys + y0 + 0.5).ravel()
+        img = luma(image).ravel()
+        bg = luma(background).ravel()
         # A pixel the sensor clipped (a sunlit white ball) says only "at least this
         # bright": it is left out, as the interior it mostly is tells little of where
         # the ball's edge lies.
-        keep = img.max(axis=1) < SATURATED
+        keep = img < SATURATED
         if keep.sum() < 0.5 * len(keep):
             keep[:] = True
-        self.xs, self.ys, self.img, self.bg = self.xs[keep], self.ys[keep], img[keep], bg[keep]
+        self.xs, self.ys, self.img, self.bg = xs[keep], ys[keep], img[keep], bg[keep]
+        self.light = None if light is None else np.asarray(light, dtype=np.float64)
 
-    def model(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The fitted image and the cover, at the best colours for this geometry."""
-        u, v, r, du, dv = p
+    def model(self, p: np.ndarray, light: np.ndarray | None = None,
+              still: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The fitted image and the cover, at the best brightnesses for this geometry."""
+        u, v, r = p[:3]
+        du, dv = (0.0, 0.0) if still else (p[3], p[4])
         a = cover(self.xs, self.ys, u, v, r, du, dv)
-        rr = max(r, 1.0)
-        x, y = (self.xs - u) / rr, (self.ys - v) / rr
+        light = self.light if light is None else light
         rest = 1.0 - a
-        # The colours by their normal equations, the three channels at once: the
-        # columns (g B, o, k0, kx, ky) differ between channels only in the first.
-        z = np.sqrt(np.clip(1.0 - x * x - y * y, 0.0, None))  # the sphere's bulge
-        # Brightness across the ball: a quadratic in its offsets and its bulge, enough
-        # for a sunlit side and a dim one whose light stops at the terminator.
-        shared = np.column_stack([rest, a, a * x, a * y, a * z])
-        first = self.bg * rest[:, None]  # (n, c)
-        nc = self.img.shape[1]
-        m = shared.shape[1] + 1
-        gram = np.empty((nc, m, m))
-        gram[:, 1:, 1:] = shared.T @ shared
-        cross = first.T @ shared  # (c, 4)
-        gram[:, 0, 1:] = cross
-        gram[:, 1:, 0] = cross
-        gram[:, 0, 0] = np.einsum("nc,nc->c", first, first)
-        rhs = np.empty((nc, m))
-        rhs[:, 0] = np.einsum("nc,nc->c", first, self.img)
-        rhs[:, 1:] = (shared.T @ self.img).T
-        gram += np.eye(m)[None] * 1e-9 * np.trace(gram, axis1=1, axis2=2)[:, None, None]
-        coef = np.linalg.solve(gram, rhs[..., None])[..., 0]  # (c, m)
-        out = first * coef[:, 0][None, :] + shared @ coef[:, 1:].T
-        return out, a
+        if light is not None:
+            # A lit sphere: ambient light, and the sun's on the side facing it, none
+            # past the terminator (where a linear shading would fit the dim side's
+            # edge too wide and pull the centre toward it); blurred, the shading is
+            # averaged over instants along the streak, a few per radius moved.
+            cols = np.column_stack([self.bg * rest, rest, a,
+                                    _lit(self.xs, self.ys, u, v, max(r, 1.0), du, dv, light)])
+        else:
+            x, y = _offsets(self.xs, self.ys, u, v, max(r, 1.0), du, dv)
+            z = np.sqrt(np.clip(1.0 - x * x - y * y, 0.0, None))  # the sphere's bulge
+            cols = np.column_stack([self.bg * rest, rest, a, a * x, a * y, a * z])
+        coef, *_ = np.linalg.lstsq(cols, self.img, rcond=None)
+        return cols @ coef, a
 
     def residuals(self, p: np.ndarray) -> np.ndarray:
-        return (self.model(p)[0] - self.img).ravel()
+        return self.model(p)[0] - self.img
+
+    def residuals_lit(self, q: np.ndarray) -> np.ndarray:
+        """A ball at rest, the light's direction fitted with it: q = (u, v, r, lx, ly)."""
+        return self.model(q[:3], light_of(q[3], q[4]), still=True)[0] - self.img
+
+
+def _lit(xs, ys, u, v, r, du, dv, light: np.ndarray) -> np.ndarray:
+    """The exposure's mean of a pixel's cover times the sunlit shading max(0, n.l)."""
+    steps = max(1, int(math.ceil(4.0 * math.hypot(du, dv) / r)))
+    out = np.zeros_like(xs)
+    for s in (np.arange(steps) + 0.5) / steps - 0.5 if steps > 1 else (0.0,):
+        cu, cv = u + s * du, v + s * dv
+        x, y = (xs - cu) / r, (ys - cv) / r
+        z = np.sqrt(np.clip(1.0 - x * x - y * y, 0.0, None))
+        edge = np.clip(r + 0.5 - r * np.sqrt(x * x + y * y), 0.0, 1.0)
+        out += edge * np.clip(x * light[0] + y * light[1] - z * light[2], 0.0, None)
+    return out / steps
+
+
+def light_of(lx: float, ly: float) -> np.ndarray:
+    """The unit vector toward the light, in the camera's frame (x right, y down, z
+    forward), from its two across components: on the camera's side of the ball."""
+    n = math.hypot(lx, ly)
+    if n > 0.999:
+        lx, ly, n = lx * 0.999 / n, ly * 0.999 / n, 0.999
+    return np.array([lx, ly, -math.sqrt(1.0 - n * n)])
+
+
+def _offsets(xs, ys, u, v, r, du, dv) -> tuple[np.ndarray, np.ndarray]:
+    """Each pixel's offset, in radii, from the nearest point of the streak's segment
+    (the ball's centre over the exposure): a blurred ball shades as a capsule."""
+    length2 = du * du + dv * dv
+    if length2 < 1e-6:
+        return (xs - u) / r, (ys - v) / r
+    sx, sy = u - du / 2, v - dv / 2
+    t = np.clip(((xs - sx) * du + (ys - sy) * dv) / length2, 0.0, 1.0)
+    return (xs - sx - t * du) / r, (ys - sy - t * dv) / r
 
 
 def fit(frame: np.ndarray, background: np.ndarray, u: float, v: float, r: float,
-        du: float = 0.0, dv: float = 0.0, still: bool = False) -> Streak | None:
+        du: float = 0.0, dv: float = 0.0, still: bool = False,
+        light: tuple[float, float, float] | None = None) -> Streak | None:
     """The ball's streak near (u, v), radius about r, blur about (du, dv), in a frame
     against its still background (both HxWx3, the same pixels); None when no ball
     fits there. still: a ball at rest (no blur fitted)."""
     x0, y0, x1, y1 = crop_box(u, v, 1.3 * max(float(r), MIN_RADIUS_PX), du, dv, frame.shape)
     return fit_crop(frame[y0:y1, x0:x1], background[y0:y1, x0:x1], x0, y0, u, v, r, du, dv,
-                    still)
+                    still, light)
 
 
 def fit_crop(image: np.ndarray, background: np.ndarray, x0: int, y0: int, u: float,
-             v: float, r: float, du: float = 0.0, dv: float = 0.0, still: bool = False
-             ) -> Streak | None:
+             v: float, r: float, du: float = 0.0, dv: float = 0.0, still: bool = False,
+             light: tuple[float, float, float] | None = None) -> Streak | None:
     """fit() on a crop whose top left pixel is (x0, y0) of the frame: None when the
-    fit fails, or lands off the crop or at a size no ball of about r has."""
+    fit fails, or lands off the crop or at a size no ball of about r has. A ball at
+    rest (still) has the light's direction fitted with it (Streak.light); a ball in
+    flight is shaded by the light given, or linearly when none is."""
     from scipy.optimize import least_squares
 
     h, w = image.shape[:2]
     if w < 4 or h < 4 or background.shape != image.shape:
         return None
     r = max(float(r), MIN_RADIUS_PX)
-    prob = _Problem(image, background, x0, y0)
+    prob = _Problem(image, background, x0, y0, None if still else light)
     if still:
-        p0 = np.array([u, v, r], dtype=np.float64)
-
-        def fun(q: np.ndarray) -> np.ndarray:
-            return prob.residuals(np.array([q[0], q[1], q[2], 0.0, 0.0]))
+        # The light starts from the upper left, toward the camera: a start, not a guess
+        # the fit keeps (a flat-lit ball leaves it anywhere, its shading then nil).
+        p0 = np.array([u, v, r, -0.4, -0.4], dtype=np.float64)
+        fun = prob.residuals_lit
     else:
         # A blur of exactly none has no slope in its direction: start off it.
         p0 = np.array([u, v, r, du if abs(du) > 0.1 else 0.3, dv if abs(dv) > 0.1 else 0.3])
@@ -207,19 +243,20 @@ def fit_crop(image: np.ndarray, background: np.ndarray, x0: int, y0: int, u: flo
                             xtol=1e-5, ftol=1e-6)
     except (ValueError, np.linalg.LinAlgError):
         return None
-    p = res.x if not still else np.array([*res.x, 0.0, 0.0])
+    p = res.x if not still else np.array([*res.x[:3], 0.0, 0.0])
     if not (np.all(np.isfinite(p)) and x0 <= p[0] <= x0 + w and y0 <= p[1] <= y0 + h
             and 0.4 * r <= p[2] <= 2.5 * r and MIN_RADIUS_PX <= p[2]):
         return None
-    n, k = res.fun.size, len(res.x) + 6 * prob.img.shape[1]
+    n, k = res.fun.size, len(res.x) + 6  # and the brightnesses
     s2 = float(res.fun @ res.fun) / max(n - k, 1)
     cov = np.linalg.pinv(res.jac.T @ res.jac) * s2
     se_uv = math.sqrt(max(float(np.linalg.eigvalsh(cov[:2, :2]).max()), 0.0))
     se_r = math.sqrt(max(float(cov[2, 2]), 0.0))
-    _, a = prob.model(p)
+    _, a = prob.model(p, light_of(*res.x[3:5]) if still else None, still)
     inside = a > 0.5
     if not inside.any() or not (math.isfinite(se_uv) and math.isfinite(se_r)):
         return None
     contrast = float(np.abs(prob.img[inside] - prob.bg[inside]).mean())
+    lit = tuple(float(c) for c in light_of(*res.x[3:5])) if still else light
     return Streak(float(p[0]), float(p[1]), float(p[2]), (float(p[3]), float(p[4])), se_uv,
-                  se_r, math.sqrt(s2), contrast)
+                  se_r, math.sqrt(s2), contrast, lit)

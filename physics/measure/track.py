@@ -132,6 +132,7 @@ class Detections:
     background: np.ndarray | None = None
     crops: tuple[tuple[Crop | None, ...], ...] = ()  # per frame, per candidate
     scale: tuple[float, float] = (1.0, 1.0)  # the clip's pixels per tracker pixel
+    light: tuple[float, float, float] | None = None  # toward the sun, from the ball at rest
 
 
 @dataclass(frozen=True)
@@ -366,9 +367,10 @@ def blobs(diff: np.ndarray, threshold: float, max_area_px: float) -> tuple[Candi
 
 
 def ball_at_rest(first: np.ndarray, late: np.ndarray, ball_px, threshold: float
-                 ) -> tuple[tuple[float, float], float]:
+                 ) -> tuple[tuple[float, float], float, tuple[float, float, float] | None]:
     """The ball on its spot: the blob of the first frame against the late still
-    nearest the tapped pixel; its centroid and its radius from its area."""
+    nearest the tapped pixel; its centre and radius (fitted, or the centroid and
+    the radius from its area), and the light's direction its shading shows."""
     import cv2
 
     diff = channel_max(cv2.absdiff(first, late))
@@ -407,8 +409,8 @@ def ball_at_rest(first: np.ndarray, late: np.ndarray, ball_px, threshold: float
     fitted = streak.fit(first, late, centre[0], centre[1], radius, still=True)
     if fitted is not None and math.hypot(fitted.u_px - centre[0], fitted.v_px - centre[1]) \
             < radius and 0.7 * radius < fitted.radius_px < 1.4 * radius:
-        return (fitted.u_px, fitted.v_px), fitted.radius_px
-    return centre, radius
+        return (fitted.u_px, fitted.v_px), fitted.radius_px, fitted.light
+    return centre, radius, None
 
 
 def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
@@ -435,7 +437,8 @@ def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
         # own pixels, if it has already left, are well under 1 % of the frame).
         noise = float(np.percentile(changed(frame1, first, late), 99.0))
         threshold = max(MIN_THRESHOLD, NOISE_FACTOR * noise)
-        rest_small, rest_r_small = ball_at_rest(first, late, (u / sx, v / sy), threshold)
+        rest_small, rest_r_small, light = ball_at_rest(first, late, (u / sx, v / sy),
+                                                       threshold)
         max_area = MAX_AREA_FACTOR * math.pi * max(rest_r_small, 2.0) ** 2
 
         background = still_background(first, late, rest_small, rest_r_small)
@@ -463,7 +466,7 @@ def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
     rest_px = (rest_small[0] * sx, rest_small[1] * sy)
     return Detections(info, first, tuple(per_frame), rest_px,
                       rest_r_small * math.sqrt(sx * sy), threshold, background, tuple(crops),
-                      (sx, sy))
+                      (sx, sy), light)
 
 
 def still_background(first: np.ndarray, late: np.ndarray, rest_px, rest_r: float
