@@ -77,6 +77,10 @@ SIZE_SD_FRACTION = 0.015
 SIZE_SD_FLOOR_PX = 0.2
 SIZE_GATE_SIGMAS = 4.0
 MIN_TRACK_POINTS = 8
+# A spin less sure than this is "not measurable": it cannot tell a driven kick's few
+# hundred rpm from none, nor a curler's from a driven kick's.
+MAX_SPIN_SE_RPM = 150.0
+MAX_RHO = 0.9  # the residuals' autocorrelation counted at most (correlation_factor)
 # The kick's search box: anything a foot can give a ball, and a little more.
 SPEED_RANGE_MPS = (5.0, 50.0)
 LAUNCH_RANGE_DEG = (-10.0, 60.0)
@@ -135,20 +139,34 @@ class Measurement:
     def speed_kmh(self) -> float:
         return self.terms.speed_mps * 3.6
 
+    @property
+    def spin_measurable(self) -> bool:
+        """Whether the flight tells the spin to within MAX_SPIN_SE_RPM: spin shows only
+        through the bend and the dip it adds, and a flight that barely bends, seen
+        from behind, leaves it with the speed and the launch to explain."""
+        return self.se["spin_rpm"] <= MAX_SPIN_SE_RPM
+
+    def spin_words(self) -> str:
+        t, se = self.terms, self.se
+        if not self.spin_measurable:
+            return (f"spin not measurable from this clip (give or take {se['spin_rpm']:.0f} "
+                    f"rpm: the flight bends {abs(self.bend_left_m):.1f} m, too little to "
+                    "tell it)")
+        spin = f"spin {t.spin_rpm:.0f} rpm (give or take {se['spin_rpm']:.0f}"
+        if t.spin_rpm > 2.0 * se["spin_rpm"]:
+            return spin + f"), axis tilted {t.axis_tilt_deg:+.0f} degrees"
+        return spin + ": next to none, a knuckle ball)"
+
     def words(self) -> str:
         """The kick in a coach's words, with its uncertainty."""
         t, se = self.terms, self.se
-        spin = f"{t.spin_rpm:.0f} rpm"
-        if t.spin_rpm > 2.0 * se["spin_rpm"]:
-            spin += f" (give or take {se['spin_rpm']:.0f}), axis tilted {t.axis_tilt_deg:+.0f} deg"
-        else:
-            spin += f" (give or take {se['spin_rpm']:.0f}: next to none, a knuckle ball)"
         side = "left" if t.azimuth_deg >= 0 else "right"
         bend = "left" if self.bend_left_m >= 0 else "right"
         return (f"about {self.speed_kmh:.0f} km/h, give or take {3.6 * se['speed_mps']:.0f}; "
-                f"launched {t.launch_deg:.0f} deg up (give or take {se['launch_deg']:.1f}), "
-                f"{abs(t.azimuth_deg):.1f} deg {side} of the target line (give or take "
-                f"{se['azimuth_deg']:.1f}); spin {spin}; it bent "
+                f"launched {t.launch_deg:.0f} degrees up (give or take "
+                f"{se['launch_deg']:.1f}), {abs(t.azimuth_deg):.1f} degrees {side} of the "
+                f"target line (give or take "
+                f"{se['azimuth_deg']:.1f}); {self.spin_words()}; it bent "
                 f"{abs(self.bend_left_m):.1f} m to the {bend} by the goal line")
 
     def to_json(self) -> dict:
@@ -169,6 +187,7 @@ class Measurement:
             "camera": {"focal_px": self.camera.focal_px, "hfov_deg": self.camera.hfov_deg,
                        "position_m": [float(v) for v in self.camera.position_m],
                        "width_px": self.camera.width_px, "height_px": self.camera.height_px},
+            "spin_measurable": self.spin_measurable,
             "words": self.words(), "notes": list(self.notes),
         }
 
@@ -559,7 +578,8 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
     scaled = jac / norms
     try:
         cov = np.linalg.pinv(scaled.T @ scaled, rcond=1e-15, hermitian=True) \
-            / np.outer(norms, norms) * max(1.0, chi2)
+            / np.outer(norms, norms) * max(1.0, chi2) * correlation_factor(
+                result.fun[:n_track].reshape(-1, 2))
     except np.linalg.LinAlgError:
         raise MeasureError("the fit's uncertainty cannot be computed (the track does not "
                            "determine the kick)") from None
@@ -593,7 +613,11 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
     rms = float(np.sqrt(np.mean(np.sum(track_res**2, axis=1))))
     camera = camera_fit.camera.with_params(x[N_KICK:N_KICK + N_CAMERA])
     notes = []
-    if terms.spin_rpm <= 2.0 * se["spin_rpm"]:
+    if se["spin_rpm"] > MAX_SPIN_SE_RPM:
+        notes.append(f"the spin is not measurable from this clip: its standard error is "
+                     f"{se['spin_rpm']:.0f} rpm (a flight that barely bends, seen from "
+                     "behind, does not tell it)")
+    elif terms.spin_rpm <= 2.0 * se["spin_rpm"]:
         notes.append("the spin is within two standard errors of none: its axis is not measured")
     n_taps = n_track + len(obs.frames)
     tap_res = result.fun[n_taps:n_taps + 10].reshape(-1, 2) * obs.tap_sd_px[:, None]
@@ -605,6 +629,23 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
         camera=camera, tap_residual_px=tap_rms, fps=det.info.fps, notes=tuple(notes))
     judge(m)
     return m
+
+
+def correlation_factor(track_residuals: np.ndarray) -> float:
+    """How much more the kick is in doubt than independent frames would say: the
+    track's residuals, frame after frame, are not independent where the ball's
+    centre is off by something smooth along the flight (a rolling shutter not told,
+    the light, the codec), and then n frames tell as much as n (1 - rho) / (1 + rho)
+    (rho: their lag-one autocorrelation, the larger of u's and v's)."""
+    if len(track_residuals) < 4:
+        return 1.0
+    rhos = []
+    for col in track_residuals.T:
+        c = col - col.mean()
+        den = float(c @ c)
+        rhos.append(float(c[1:] @ c[:-1]) / den if den > 0 else 0.0)
+    rho = min(max(max(rhos), 0.0), MAX_RHO)
+    return (1.0 + rho) / (1.0 - rho)
 
 
 def check_repeats(det: Detections, name: str) -> None:
