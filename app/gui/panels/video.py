@@ -1,7 +1,8 @@
 """Measured kicks > From video: a clip uploaded from the tablet, its first frame
-shown with a pixel grid, the goal's four corners and the ball entered, and the
-kick measured (physics/measure, docs/measure.md) on the worker; the measured kick
-joins the session beside the optimum, its uncertainty said in a coach's words.
+shown with a pixel grid, the goal's four corners and the ball tapped on the frame
+in the scene (app/gui/frame_taps.py, issue 31) or typed, and the kick measured
+(physics/measure, docs/measure.md) on the worker; the measured kick joins the
+session beside the optimum, its uncertainty said in a coach's words.
 
 Every value is checked on the server: the clip's size here and in app/web/guard.py
 (before it is buffered), its frames, rate and length in physics/measure/track.py,
@@ -20,6 +21,7 @@ import numpy as np
 import viser
 
 from app.gui import card as rc
+from app.gui.frame_taps import TAP_NAMES, TapBoard
 from app.web import viser_internals as vi
 from app.web.guard import allow_upload
 from app.web.rate import CLICKS, UPLOAD, RateLimit
@@ -33,6 +35,8 @@ GRID_PX = 100  # a labelled line every this many of the clip's own pixels
 INTRO = ("Film from behind the ball (or up to about 30 degrees to its side), the whole "
          "goal and the ball in the frame, the clip starting before the kick; then upload it "
          "here.")
+# A tap is a coach's finger: a few a second at most, and a flood is not drawn.
+TAPS = dict(per_second=4.0, burst=12)
 
 
 class VideoPanel:
@@ -60,6 +64,13 @@ class VideoPanel:
         self.note = gui.add_markdown(INTRO)
         self.image = gui.add_image(np.full((36, 64, 3), 40, dtype=np.uint8),
                                    label="First frame", format="jpeg", visible=False)
+        self.tap = gui.add_button("Tap the frame", icon=viser.Icon.HAND_FINGER, disabled=True,
+                                  hint="the first frame fills the view: tap the goal's four "
+                                       "corners, then the ball; pinch to zoom, two fingers "
+                                       "to move")
+        self.undo = gui.add_button("Undo tap", icon=viser.Icon.ARROW_BACK_UP, disabled=True)
+        self.back = gui.add_button("Back to the pitch", icon=viser.Icon.ARROW_BACK,
+                                   disabled=True)
         self.corners = gui.add_text("Goal corners (px)", "",
                                     hint="u,v;u,v;u,v;u,v: left post's foot, left post's top, "
                                          "right post's top, right post's foot, as the camera "
@@ -67,12 +78,19 @@ class VideoPanel:
         self.ball = gui.add_text("Ball at rest (px)", "", hint="u,v: the ball's centre")
         self.measure = gui.add_button("Measure kick", icon=viser.Icon.RULER_MEASURE,
                                       disabled=True)
+        self.board = TapBoard(server)
+        self.tap_limit = RateLimit(**TAPS)
+        self.first_frame: np.ndarray | None = None  # BGR, the clip's own pixels
         self.stop_button = gui.add_button("Stop measuring", icon=viser.Icon.PLAYER_STOP,
                                           disabled=True, hint="end the clip's reading or "
                                           "measuring now (a solve waiting starts)")
         self.upload.on_upload(self.on_upload)
         self.measure.on_click(self.on_measure)
         self.stop_button.on_click(self.on_stop)
+        self.tap.on_click(self.on_tap_mode)
+        self.undo.on_click(self.on_undo)
+        self.back.on_click(self.on_back)
+        self.board.image.on_click(self.on_tap)
 
     def stop(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
@@ -160,6 +178,80 @@ class VideoPanel:
         self.worker.run_video(lambda: self.fit(clip, corners, ball, client))
         self.stop_button.disabled = False
 
+    def on_tap_mode(self, event) -> None:
+        """This screen looks straight at the first frame in the scene, to tap on it."""
+        if not self.click_limit.allow(event.client_id):
+            self.notify_client(event.client, "Too many clicks", "Wait a moment.")
+            return
+        with self.lock:
+            ready = self.clip is not None
+        if not ready:
+            self.notify_client(event.client, "Cannot tap", "Upload a clip first.")
+            return
+        self.board.look(event.client)
+        self.undo.disabled = False
+        self.back.disabled = False
+        self.say_taps(self.board.snapshot())
+
+    def on_back(self, event) -> None:
+        if not self.click_limit.allow(event.client_id):
+            self.notify_client(event.client, "Too many clicks", "Wait a moment.")
+            return
+        self.board.back(event.client)
+
+    def on_undo(self, event) -> None:
+        if not self.click_limit.allow(event.client_id):
+            self.notify_client(event.client, "Too many clicks", "Wait a moment.")
+            return
+        self.board.undo()
+        self.taps_changed()
+
+    def on_tap(self, event) -> None:
+        """A tap on the board: checked (the ray, the frame) and marked, or refused in
+        one line."""
+        if not self.tap_limit.allow(getattr(event, "client_id", None)):
+            return
+        with self.lock:
+            busy = self.measuring
+        if busy:
+            self.notify_client(event.client, "Measuring", "Wait for the kick being measured.")
+            return
+        got = self.board.add(getattr(event, "ray_origin", None),
+                             getattr(event, "ray_direction", None))
+        if isinstance(got, str):
+            self.notify_client(event.client, "Tap not taken", got[0].upper() + got[1:] + ".")
+            self.note.content = f"**Tap not taken**: {rc.escape(got)}."
+            return
+        self.taps_changed()
+
+    def taps_changed(self) -> None:
+        """The typed fields and the panel's still follow the taps."""
+        import cv2
+
+        from app.gui.frame_taps import marked
+
+        taps = self.board.snapshot()
+        self.corners.value = (";".join(f"{u:.1f},{v:.1f}" for u, v in taps[:4])
+                              if len(taps) >= 4 else "")
+        self.ball.value = f"{taps[4][0]:.1f},{taps[4][1]:.1f}" if len(taps) >= 5 else ""
+        with self.lock:
+            first = self.first_frame
+        if first is not None:
+            self.image.image = cv2.cvtColor(preview(marked(first, taps, 1.0)),
+                                            cv2.COLOR_BGR2RGB)
+        self.say_taps(taps)
+
+    def say_taps(self, taps) -> None:
+        n = len(taps)
+        done = "; ".join(f"{i + 1}: {u:.0f}, {v:.0f} px" for i, (u, v) in enumerate(taps))
+        if n < len(TAP_NAMES):
+            what = (f"Tap {n + 1} of {len(TAP_NAMES)}: **{TAP_NAMES[n]}**"
+                    + (" (where the inside of the post meets the grass or the bar)"
+                       if n < 4 else "") + ". Pinch to zoom in, two fingers to move.")
+        else:
+            what = "All five tapped: press **Measure kick** (or Undo tap to redo the last)."
+        self.note.content = what + (f" Tapped {done}." if done else "")
+
     # -- on the worker
     def read_first_frame(self, path: Path, name: str, client) -> None:
         """The clip's header and first frame only (physics/measure/track.py's probe):
@@ -180,14 +272,19 @@ class VideoPanel:
             self.stop_button.disabled = True
         with self.lock:
             self.clip, self.size_px = path, (info.width_px, info.height_px)
+            self.first_frame = first
+        self.board.show_frame(first)
+        self.corners.value, self.ball.value = "", ""
         self.image.image = cv2.cvtColor(preview(first), cv2.COLOR_BGR2RGB)
         self.image.visible = True
         self.measure.disabled = False
+        self.tap.disabled = False
         frames = f", {info.declared_frames} frames" if info.declared_frames else ""
         self.note.content = (
             f"**{rc.escape(name)}**: {info.width_px} x {info.height_px} px, {info.fps:g} fps"
-            f"{frames}. Enter the goal's four corners and the ball in the clip's "
-            f"pixels (the grid's lines are every {GRID_PX} px), then Measure kick.")
+            f"{frames}. Press **Tap the frame** and tap the goal's four corners and the "
+            f"ball on it (or type them in the clip's pixels: the grid's lines are every "
+            f"{GRID_PX} px), then Measure kick.")
 
     def fit(self, clip: Path, corners, ball, client) -> None:
         from physics.measure import MeasureError, Stopped
