@@ -74,10 +74,11 @@ def pixel_of_ray(frame: Frame, origin, direction) -> tuple[float, float] | str:
     local = BOARD_ROTATION.T @ (o + t * d - BOARD_CENTRE_M)
     u = (local[0] / BOARD_WIDTH_M + 0.5) * frame.width_px
     v = (0.5 - local[1] / frame.board_height_m) * frame.height_px
-    if not (0.0 <= u <= frame.width_px and 0.0 <= v <= frame.height_px):
+    edge = 1e-6  # an edge tap's rounding
+    if not (-edge <= u <= frame.width_px + edge and -edge <= v <= frame.height_px + edge):
         return (f"that tap lies off the frame ({u:.0f}, {v:.0f} px; the frame is "
                 f"{frame.width_px} x {frame.height_px}): tap inside the picture")
-    return float(u), float(v)
+    return float(min(max(u, 0.0), frame.width_px)), float(min(max(v, 0.0), frame.height_px))
 
 
 def board_pose(frame: Frame, fov_rad: float, aspect: float
