@@ -38,6 +38,7 @@ def built_app():
 SLOW_FILES = frozenset({
     "test_packaging.py", "test_fuzz.py", "test_atlas.py", "test_atlas_app.py",
     "test_measure.py", "test_inputs_app.py", "test_access_code.py", "test_quiet_server.py",
+    "test_measure_outside.py",  # five 720p H.264 clips rendered and measured, about 60 s
 })
 
 

@@ -57,6 +57,7 @@ class Look:
     gain_sd: float = 0.0  # per-frame gain's standard deviation (0.02: 2 % flicker)
     codec: str = "h264"
     crf: int = 23  # H.264's constant rate factor (18 fine, 23 a phone's, 30 coarse)
+    preset: str = "medium"  # libx264's speed against quality at that CRF
     ball_grey: float = 235.0
     sun: float = 0.35  # share of the ball's light from the sun's side (0: flat)
     sun_dir: tuple[float, float, float] = (-0.6, -0.5, -0.62)  # camera frame, toward it
@@ -225,8 +226,12 @@ def render(scenario: Scenario, kick: Kick, camera: Camera, look: Look, path: Pat
             _ball(frame, camera, at(t_k + offsets), weights, scenario.ball_radius_m, look)
             if look.gain_sd:
                 frame *= 1.0 + rng.normal(0.0, look.gain_sd)
-            sd = np.sqrt(look.read_noise**2 + look.shot_noise * np.clip(frame, 0, None))
-            frame += rng.standard_normal(frame.shape).astype(np.float32) * sd
+            grain = rng.standard_normal(frame.shape, dtype=np.float32)
+            if look.shot_noise:
+                grain *= np.sqrt(look.read_noise**2 + look.shot_noise * np.clip(frame, 0, None))
+            else:
+                grain *= look.read_noise
+            frame += grain
             writer(np.clip(frame + 0.5, 0, 255).astype(np.uint8))
     finally:
         writer(None)
@@ -250,7 +255,7 @@ def _writer(path: Path, look: Look, w: int, h: int):
         return send
     import imageio_ffmpeg
 
-    params = (["-crf", str(look.crf), "-preset", "medium"] if look.codec == "h264"
+    params = (["-crf", str(look.crf), "-preset", look.preset] if look.codec == "h264"
               else ["-level", "3"])
     gen = imageio_ffmpeg.write_frames(
         str(path), (w, h), fps=look.fps, codec="libx264" if look.codec == "h264" else "ffv1",
