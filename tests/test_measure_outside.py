@@ -87,7 +87,7 @@ def test_the_standard_errors_cover_the_truth(measured):
 
 
 def test_spin_is_measured_or_said_not_measurable(measured):
-    for _, terms, m in measured:
+    for _, _, m in measured:
         words = m.words()
         if m.spin_measurable:
             assert m.se["spin_rpm"] <= MAX_SPIN_SE_RPM

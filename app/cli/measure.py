@@ -123,7 +123,8 @@ def summary_lines(m, name: str) -> list[str]:
         f"  launch       {t.launch_deg:6.1f} deg   +/- {se['launch_deg']:.1f}",
         f"  azimuth      {t.azimuth_deg:+6.1f} deg   +/- {se['azimuth_deg']:.1f}   "
         "(from the line ball -> target, + to the left)",
-        f"  spin         {t.spin_rpm:6.0f} rpm   +/- {se['spin_rpm']:.0f}",
+        f"  spin         {t.spin_rpm:6.0f} rpm   +/- {se['spin_rpm']:.0f}"
+        + ("" if m.spin_measurable else "   (not measurable from this clip)"),
         f"  axis tilt    {t.axis_tilt_deg:+6.0f} deg   +/- {se['tilt_deg']:.0f}   "
         "(0 backspin, +90 curls left, -90 right, 180 topspin; rifle taken as 0)",
         f"  bend         {m.bend_left_m:+6.2f} m     +/- {se['bend_left_m']:.2f}   "
@@ -137,6 +138,7 @@ def summary_lines(m, name: str) -> list[str]:
         f"at {m.strike_s:.3f} s (+/- {1e3 * se['strike_s']:.1f} ms)",
         f"  in words: {m.words()}",
         *(f"  note: {n}" for n in m.notes),
+        *(f"  limit: {n}" for n in m.limits),
         "  track (t s, u px, v px):",
     ]
     lines += [f"    {ts:7.3f} {u:8.1f} {v:8.1f}" for ts, (u, v) in zip(m.track_t_s, m.track_px,

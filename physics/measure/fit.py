@@ -77,6 +77,13 @@ SIZE_SD_FRACTION = 0.015
 SIZE_SD_FLOOR_PX = 0.2
 SIZE_GATE_SIGMAS = 4.0
 MIN_TRACK_POINTS = 8
+# The tracker's largest errors on the outside renders (benchmarks/measure_outside.py:
+# blur, noise, codec, ball size and light varied in turn; docs/measure.md), said with
+# every measurement as what its standard errors do not hold.
+SYSTEMATIC_SPEED_SHARE = 0.02
+SYSTEMATIC_ANGLE_DEG = 0.2
+SMALL_BALL_PX = 3.0  # a ball's radius under this at the track's end is poorly sized
+SMALL_BALL_SPEED_SHARE = 0.03
 # A spin less sure than this is "not measurable": it cannot tell a driven kick's few
 # hundred rpm from none, nor a curler's from a driven kick's.
 MAX_SPIN_SE_RPM = 150.0
@@ -134,6 +141,9 @@ class Measurement:
     tap_residual_px: float
     fps: float
     notes: tuple[str, ...] = field(default_factory=tuple)
+    # What the standard errors cannot hold (the tracker's own bias on clips it was not
+    # tuned on), in words: limits_of.
+    limits: tuple[str, ...] = field(default_factory=tuple)
 
     @property
     def speed_kmh(self) -> float:
@@ -187,7 +197,7 @@ class Measurement:
             "camera": {"focal_px": self.camera.focal_px, "hfov_deg": self.camera.hfov_deg,
                        "position_m": [float(v) for v in self.camera.position_m],
                        "width_px": self.camera.width_px, "height_px": self.camera.height_px},
-            "spin_measurable": self.spin_measurable,
+            "spin_measurable": self.spin_measurable, "limits": list(self.limits),
             "words": self.words(), "notes": list(self.notes),
         }
 
@@ -627,8 +637,26 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
         strike_s=float(x_kick[5]), track_t_s=obs.frames / obs.fps, track_px=obs.uv_px.copy(),
         frames_used=len(obs.frames), frames_total=det.info.frames, residual_px=rms,
         camera=camera, tap_residual_px=tap_rms, fps=det.info.fps, notes=tuple(notes))
+    end_r = float(camera.ball_radius_px(model.positions(x_kick, obs.frames[-1:] / obs.fps),
+                                        model.radius_m)[0])
+    m = dataclasses.replace(m, limits=limits_of(m, end_r))
     judge(m)
     return m
+
+
+def limits_of(m: Measurement, end_radius_px: float) -> tuple[str, ...]:
+    """What bounds the measurement beyond its standard errors, in a coach's words: the
+    tracker's largest bias on clips made outside the project (SYSTEMATIC_*, the table
+    of docs/measure.md), and a ball too small at the end of its track to be sized."""
+    kmh = 3.6 * SYSTEMATIC_SPEED_SHARE * m.terms.speed_mps
+    out = [f"blur, noise, light and compression: expect up to {100 * SYSTEMATIC_SPEED_SHARE:.0f}"
+           f" % (about {kmh:.0f} km/h) in speed and {SYSTEMATIC_ANGLE_DEG:g} degrees in launch "
+           "and direction beyond the give or take"]
+    if end_radius_px < SMALL_BALL_PX:
+        out.append(f"the ball is {2 * end_radius_px:.0f} px across in the last frame used: "
+                   f"its size tells its distance poorly; film closer or zoom in (expect up to "
+                   f"{100 * SMALL_BALL_SPEED_SHARE:.0f} % in speed)")
+    return tuple(out)
 
 
 def correlation_factor(track_residuals: np.ndarray) -> float:

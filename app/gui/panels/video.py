@@ -312,7 +312,7 @@ class VideoPanel:
                 self.note.content = f"**Measured but not added**: {rc.escape(why)}"
                 self.notify_client(client, "Not added", why)
                 return
-            notes = "".join(f" Note: {rc.escape(n)}." for n in m.notes)
+            notes = "".join(f" Note: {rc.escape(n)}." for n in (*m.notes, *m.limits))
             self.note.content = (f"**{label}** ({rc.escape(self.clip_name)}, {m.frames_used} "
                                  f"frames, {m.residual_px:.1f} px): {rc.escape(m.words())}."
                                  + notes)
