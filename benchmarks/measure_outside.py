@@ -116,10 +116,12 @@ def one(folder: Path, k: int, look: Look, cam: tuple[float, float, float], seed:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--only", help="one group: phone, blur, noise, codec, size, light, camera")
+    ap.add_argument("--only", help="groups, comma-separated: phone, blur, noise, codec, size, "
+                                   "light, camera")
     ap.add_argument("--seeds", type=int, default=1)
     args = ap.parse_args()
-    rows = [c for c in CONDITIONS if args.only in (None, c[0])]
+    groups = None if args.only is None else set(args.only.split(","))
+    rows = [c for c in CONDITIONS if groups is None or c[0] in groups]
     print("| group | condition | speed error, median / largest | launch, largest | "
           "azimuth, largest | within 2 SE |")
     print("|---|---|---|---|---|---|")

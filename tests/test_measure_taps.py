@@ -147,9 +147,11 @@ def test_the_board_is_drawn_upright_with_every_tap_marked(panel):
     while panel.board.snapshot():
         panel.board.undo()
     blank = panel.board.image.image.copy()
-    panel.board.add(*ray_to(640.0, 600.0))
+    panel.board.add(*ray_to(1150.0, 600.0))
     marked = panel.board.image.image
     # Sent bottom row first (viser draws an image node's first row at its local -y):
-    # the mark at row 600 of the clip's 720 is near the top of the array.
-    changed = np.nonzero(np.any(marked != blank, axis=(1, 2)))[0]
+    # the mark at row 600 of the clip's 720 is near the top of the array (columns
+    # clear of the caption, which says what to tap next).
+    band = slice(1120, 1180)
+    changed = np.nonzero(np.any(marked[:, band] != blank[:, band], axis=(1, 2)))[0]
     assert changed.size and abs(float(np.median(changed)) - (720 - 600)) < 30

@@ -92,15 +92,30 @@ def board_pose(frame: Frame, fov_rad: float, aspect: float
     return eye, BOARD_CENTRE_M.copy()
 
 
-def marked(frame_bgr: np.ndarray, taps: list[tuple[float, float]], scale: float
-           ) -> np.ndarray:
+def next_words(n_taps: int) -> str:
+    """What to tap next, for the board's caption."""
+    if n_taps >= len(TAP_NAMES):
+        return "All five tapped: press Measure kick"
+    return f"Tap {n_taps + 1} of {len(TAP_NAMES)}: {TAP_NAMES[n_taps]}"
+
+
+def marked(frame_bgr: np.ndarray, taps: list[tuple[float, float]], scale: float,
+           caption: str = "") -> np.ndarray:
     """The frame (already at scale of the clip's pixels) with each tap marked: a ring
     and a cross at its pixel, its number and name beside it, and the goal's mouth
-    drawn once its four corners are in."""
+    drawn once its four corners are in; a caption (what to tap next) at its top."""
     import cv2
 
     img = frame_bgr.copy()
     h, w = img.shape[:2]
+    if caption:
+        size = max(0.6, w / 1100)
+        thick = max(1, round(w / 700))
+        (tw, th), base = cv2.getTextSize(caption, cv2.FONT_HERSHEY_SIMPLEX, size, thick)
+        pad = round(th * 0.6)
+        cv2.rectangle(img, (0, 0), (tw + 2 * pad, th + base + 2 * pad), (30, 30, 30), -1)
+        cv2.putText(img, caption, (pad, pad + th), cv2.FONT_HERSHEY_SIMPLEX, size,
+                    (255, 255, 255), thick, cv2.LINE_AA)
     line = max(1, round(w / 900))
     ring = max(8, round(w / 60))
     pts = [(u * scale, v * scale) for u, v in taps]
@@ -119,7 +134,7 @@ def marked(frame_bgr: np.ndarray, taps: list[tuple[float, float]], scale: float
         at = (int(x + ring + 2), int(y - ring - 2))
         size = max(0.5, w / 1300)
         cv2.putText(img, TAP_SHORT[i], at, cv2.FONT_HERSHEY_SIMPLEX, size, (0, 0, 0),
-                    line + 2, cv2.LINE_AA)
+                    line + 1, cv2.LINE_AA)
         cv2.putText(img, TAP_SHORT[i], at, cv2.FONT_HERSHEY_SIMPLEX, size, colour, line,
                     cv2.LINE_AA)
     return img
@@ -197,9 +212,9 @@ class TapBoard:
             if self.still is None:
                 return
             still, taps, scale = self.still, list(self.taps), self.scale
-        img = marked(still, taps, scale)
         import cv2
 
+        img = marked(still, taps, scale, next_words(len(taps)))
         # viser draws an image node's first row at its local -y (OpenCV's rows down),
         # and the board's local +y is up: the rows go in bottom first, and the frame
         # stands upright (checked in Chromium: tests/test_browser_measure.py).

@@ -41,6 +41,8 @@ MAX_CROP_PX = 160  # a side of the crop at most (a ball of 60 px radius, blurred
 MIN_RADIUS_PX = 1.0
 MAX_NFEV = 40
 SATURATED = 250  # grey levels
+BIG_RESIDUAL = 1e3  # grey levels
+MAX_STEPS = 24  # instants along a streak for its shading (a wild trial step: no more)
 
 
 @dataclass(frozen=True)
@@ -162,16 +164,27 @@ class _Problem:
         return cols @ coef, a
 
     def residuals(self, p: np.ndarray) -> np.ndarray:
+        if not self.sane(p):
+            return np.full_like(self.img, BIG_RESIDUAL)
         return self.model(p)[0] - self.img
+
+    def sane(self, p: np.ndarray) -> bool:
+        """A trial step of the fit that is no ball near the crop (it may wander):
+        answered with a large residual, not computed."""
+        span = 4.0 * (np.ptp(self.xs) + np.ptp(self.ys) + 1.0)
+        return bool(np.all(np.isfinite(p)) and 0.3 < p[2] < span
+                    and np.all(np.abs(p[3:5]) < span))
 
     def residuals_lit(self, q: np.ndarray) -> np.ndarray:
         """A ball at rest, the light's direction fitted with it: q = (u, v, r, lx, ly)."""
+        if not (np.all(np.isfinite(q)) and self.sane(np.array([*q[:3], 0.0, 0.0]))):
+            return np.full_like(self.img, BIG_RESIDUAL)
         return self.model(q[:3], light_of(q[3], q[4]), still=True)[0] - self.img
 
 
 def _lit(xs, ys, u, v, r, du, dv, light: np.ndarray) -> np.ndarray:
     """The exposure's mean of a pixel's cover times the sunlit shading max(0, n.l)."""
-    steps = max(1, int(math.ceil(4.0 * math.hypot(du, dv) / r)))
+    steps = min(MAX_STEPS, max(1, int(math.ceil(4.0 * math.hypot(du, dv) / r))))
     out = np.zeros_like(xs)
     for s in (np.arange(steps) + 0.5) / steps - 0.5 if steps > 1 else (0.0,):
         cu, cv = u + s * du, v + s * dv
