@@ -146,8 +146,11 @@ def test_freekick_measure_prints_the_kick_as_json(measured, capsys):
     assert out["frames_used"] == len(out["track"]) >= 20
     assert set(out["track"][0]) == {"t_s", "u_px", "v_px"}
     assert out["residual_px"] < 2.0
-    # The same measurement as the library's (the fixture's taps are these).
-    assert out["speed_kmh"] == pytest.approx(m.speed_kmh, rel=1e-3)
+    # The same measurement as the library's (the fixture's taps are these, rounded to a
+    # hundredth of a pixel: the streak fits start from the camera they give, and land
+    # within their own tolerance of the same ball, a tenth of the speed's SE apart).
+    assert out["speed_kmh"] == pytest.approx(m.speed_kmh, rel=5e-3)
+    assert out["limits"] == list(m.limits) and out["spin_measurable"] == m.spin_measurable
 
 
 def test_the_text_output_has_the_terms_the_uncertainty_and_the_track(measured):
@@ -158,7 +161,9 @@ def test_the_text_output_has_the_terms_the_uncertainty_and_the_track(measured):
     for words in ("km/h  +/-", "launch", "azimuth", "rpm   +/-", "axis tilt", "bend",
                   "in words: about", "track (t s, u px, v px):"):
         assert words in text
-    assert len(text.splitlines()) == 12 + len(m.notes) + m.frames_used
+    assert len(text.splitlines()) == 12 + len(m.notes) + len(m.limits) + m.frames_used
+    assert any(line.startswith("  limit: blur, noise, light and compression")
+               for line in text.splitlines())
 
 
 # --- bad input: one line, exit 2 ------------------------------------------------
