@@ -86,6 +86,15 @@ def test_the_standard_errors_cover_the_truth(measured):
     assert all(m.se["speed_mps"] < 0.04 * t.speed_mps for _, t, m in measured)
 
 
+def test_every_measurement_says_what_its_standard_errors_do_not_hold(measured):
+    for i, (_, _, m) in enumerate(measured):
+        assert m.limits[0].startswith("blur, noise, light and compression: expect up to 2 %")
+        # The strong sun from the side leaves the ball's shaded half as dark as the grass:
+        # said so; the phone's sunlit ball is not.
+        shaded = any("shaded side" in line for line in m.limits)
+        assert shaded == (IDS[i] == "curler-strong-sun-right"), (IDS[i], m.limits)
+
+
 def test_spin_is_measured_or_said_not_measurable(measured):
     for _, _, m in measured:
         words = m.words()

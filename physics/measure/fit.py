@@ -84,6 +84,12 @@ SYSTEMATIC_SPEED_SHARE = 0.02
 SYSTEMATIC_ANGLE_DEG = 0.2
 SMALL_BALL_PX = 3.0  # a ball's radius under this at the track's end is poorly sized
 SMALL_BALL_SPEED_SHARE = 0.03
+# A ball at rest whose weakest edge stands this few grey levels off the grass
+# (streak.rim_contrast): a strong sun from the side, its shadowed half as dark as the
+# grass (rim contrast 1-5), or a dull grey ball (25), read up to 9 % off on the outside
+# renders; the phone's sunlit white ball stands 55-60 off, a flat-lit one 140.
+LOW_RIM_CONTRAST = 30.0
+LOW_RIM_SPEED_SHARE = 0.10
 # A spin less sure than this is "not measurable": it cannot tell a driven kick's few
 # hundred rpm from none, nor a curler's from a driven kick's.
 MAX_SPIN_SE_RPM = 150.0
@@ -639,15 +645,17 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
         camera=camera, tap_residual_px=tap_rms, fps=det.info.fps, notes=tuple(notes))
     end_r = float(camera.ball_radius_px(model.positions(x_kick, obs.frames[-1:] / obs.fps),
                                         model.radius_m)[0])
-    m = dataclasses.replace(m, limits=limits_of(m, end_r))
+    m = dataclasses.replace(m, limits=limits_of(m, end_r, det.rest_rim_contrast))
     judge(m)
     return m
 
 
-def limits_of(m: Measurement, end_radius_px: float) -> tuple[str, ...]:
+def limits_of(m: Measurement, end_radius_px: float, rim_contrast: float = math.inf
+              ) -> tuple[str, ...]:
     """What bounds the measurement beyond its standard errors, in a coach's words: the
     tracker's largest bias on clips made outside the project (SYSTEMATIC_*, the table
-    of docs/measure.md), and a ball too small at the end of its track to be sized."""
+    of docs/measure.md), a ball too small at the end of its track to be sized, and a
+    ball whose shaded side is about as dark as the grass (its outline half unseen)."""
     kmh = 3.6 * SYSTEMATIC_SPEED_SHARE * m.terms.speed_mps
     out = [f"blur, noise, light and compression: expect up to {100 * SYSTEMATIC_SPEED_SHARE:.0f}"
            f" % (about {kmh:.0f} km/h) in speed and {SYSTEMATIC_ANGLE_DEG:g} degrees in launch "
@@ -656,6 +664,11 @@ def limits_of(m: Measurement, end_radius_px: float) -> tuple[str, ...]:
         out.append(f"the ball is {2 * end_radius_px:.0f} px across in the last frame used: "
                    f"its size tells its distance poorly; film closer or zoom in (expect up to "
                    f"{100 * SMALL_BALL_SPEED_SHARE:.0f} % in speed)")
+    if rim_contrast < LOW_RIM_CONTRAST:
+        out.append(f"the ball's shaded side is only {rim_contrast:.0f} grey levels off the "
+                   f"grass, so part of its outline is not seen: expect up to "
+                   f"{100 * LOW_RIM_SPEED_SHARE:.0f} % in speed (film with the sun behind "
+                   "the camera)")
     return tuple(out)
 
 

@@ -57,6 +57,7 @@ class Streak:
     se_radius_px: float
     rms: float  # the residual's RMS, grey levels
     contrast: float  # the ball's mean difference from the background, grey levels
+    rim_contrast: float = math.inf  # its weakest edge against the background (rim_contrast)
     light: tuple[float, float, float] | None = None  # toward the light (camera frame)
 
 
@@ -161,7 +162,22 @@ class _Problem:
             z = np.sqrt(np.clip(1.0 - x * x - y * y, 0.0, None))  # the sphere's bulge
             cols = np.column_stack([self.bg * rest, rest, a, a * x, a * y, a * z])
         coef, *_ = np.linalg.lstsq(cols, self.img, rcond=None)
+        self.last = (cols, coef, a)
         return cols @ coef, a
+
+    def rim_contrast(self) -> float:
+        """How far the ball's edge stands from the background where it stands least:
+        the 10th percentile, over the edge's pixels, of the fitted ball's brightness
+        against the fitted background's (grey levels). A shaded side as dark as the
+        grass leaves that part of the outline unseen."""
+        cols, coef, a = self.last
+        edge = (a > 0.2) & (a < 0.8)
+        if edge.sum() < 4:
+            return 0.0
+        ball = cols[edge, 2:] @ coef[2:] / a[edge]
+        rest = 1.0 - a[edge]
+        back = cols[edge, :2] @ coef[:2] / rest
+        return float(np.percentile(np.abs(ball - back), 10))
 
     def residuals(self, p: np.ndarray) -> np.ndarray:
         if not self.sane(p):
@@ -270,6 +286,7 @@ def fit_crop(image: np.ndarray, background: np.ndarray, x0: int, y0: int, u: flo
     if not inside.any() or not (math.isfinite(se_uv) and math.isfinite(se_r)):
         return None
     contrast = float(np.abs(prob.img[inside] - prob.bg[inside]).mean())
+    rim = prob.rim_contrast()
     lit = tuple(float(c) for c in light_of(*res.x[3:5])) if still else light
     return Streak(float(p[0]), float(p[1]), float(p[2]), (float(p[3]), float(p[4])), se_uv,
-                  se_r, math.sqrt(s2), contrast, lit)
+                  se_r, math.sqrt(s2), contrast, rim_contrast=rim, light=lit)

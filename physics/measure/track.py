@@ -133,6 +133,7 @@ class Detections:
     crops: tuple[tuple[Crop | None, ...], ...] = ()  # per frame, per candidate
     scale: tuple[float, float] = (1.0, 1.0)  # the clip's pixels per tracker pixel
     light: tuple[float, float, float] | None = None  # toward the sun, from the ball at rest
+    rest_rim_contrast: float = math.inf  # its weakest edge against the grass, grey levels
 
 
 @dataclass(frozen=True)
@@ -367,10 +368,11 @@ def blobs(diff: np.ndarray, threshold: float, max_area_px: float) -> tuple[Candi
 
 
 def ball_at_rest(first: np.ndarray, late: np.ndarray, ball_px, threshold: float
-                 ) -> tuple[tuple[float, float], float, tuple[float, float, float] | None]:
+                 ) -> tuple[tuple[float, float], float, streak.Streak | None]:
     """The ball on its spot: the blob of the first frame against the late still
     nearest the tapped pixel; its centre and radius (fitted, or the centroid and
-    the radius from its area), and the light's direction its shading shows."""
+    the radius from its area), and its streak fit (the light's direction its shading
+    shows, its weakest edge's contrast), if it fits."""
     import cv2
 
     diff = channel_max(cv2.absdiff(first, late))
@@ -409,7 +411,7 @@ def ball_at_rest(first: np.ndarray, late: np.ndarray, ball_px, threshold: float
     fitted = streak.fit(first, late, centre[0], centre[1], radius, still=True)
     if fitted is not None and math.hypot(fitted.u_px - centre[0], fitted.v_px - centre[1]) \
             < radius and 0.7 * radius < fitted.radius_px < 1.4 * radius:
-        return (fitted.u_px, fitted.v_px), fitted.radius_px, fitted.light
+        return (fitted.u_px, fitted.v_px), fitted.radius_px, fitted
     return centre, radius, None
 
 
@@ -437,8 +439,8 @@ def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
         # own pixels, if it has already left, are well under 1 % of the frame).
         noise = float(np.percentile(changed(frame1, first, late), 99.0))
         threshold = max(MIN_THRESHOLD, NOISE_FACTOR * noise)
-        rest_small, rest_r_small, light = ball_at_rest(first, late, (u / sx, v / sy),
-                                                       threshold)
+        rest_small, rest_r_small, rest_fit = ball_at_rest(first, late, (u / sx, v / sy),
+                                                          threshold)
         max_area = MAX_AREA_FACTOR * math.pi * max(rest_r_small, 2.0) ** 2
 
         background = still_background(first, late, rest_small, rest_r_small)
@@ -466,7 +468,8 @@ def detect(path: Path, ball_px, cancel: Callable[[], bool] | None = None,
     rest_px = (rest_small[0] * sx, rest_small[1] * sy)
     return Detections(info, first, tuple(per_frame), rest_px,
                       rest_r_small * math.sqrt(sx * sy), threshold, background, tuple(crops),
-                      (sx, sy), light)
+                      (sx, sy), None if rest_fit is None else rest_fit.light,
+                      math.inf if rest_fit is None else rest_fit.rim_contrast)
 
 
 def still_background(first: np.ndarray, late: np.ndarray, rest_px, rest_r: float
