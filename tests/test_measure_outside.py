@@ -88,7 +88,7 @@ def test_the_standard_errors_cover_the_truth(measured):
 
 def test_every_measurement_says_what_its_standard_errors_do_not_hold(measured):
     for i, (_, _, m) in enumerate(measured):
-        assert m.limits[0].startswith("blur, noise, light and compression: expect up to 2 %")
+        assert m.limits[0].startswith("blur, noise, light and compression: expect up to 3 %")
         # The strong sun from the side leaves the ball's shaded half as dark as the grass:
         # said so; the phone's sunlit ball is not.
         shaded = any("shaded side" in line for line in m.limits)

@@ -78,10 +78,11 @@ SIZE_SD_FLOOR_PX = 0.2
 SIZE_GATE_SIGMAS = 4.0
 MIN_TRACK_POINTS = 8
 # The tracker's largest errors on the outside renders (benchmarks/measure_outside.py:
-# blur, noise, codec, ball size and light varied in turn; docs/measure.md), said with
-# every measurement as what its standard errors do not hold.
-SYSTEMATIC_SPEED_SHARE = 0.02
-SYSTEMATIC_ANGLE_DEG = 0.2
+# blur, noise, codec, ball size and light varied in turn; docs/measure.md: 3.2 % at
+# worst, H.264 at CRF 33 and the shaded balls below aside), said with every
+# measurement as what its standard errors do not hold.
+SYSTEMATIC_SPEED_SHARE = 0.03
+SYSTEMATIC_ANGLE_DEG = 0.3
 SMALL_BALL_PX = 3.0  # a ball's radius under this at the track's end is poorly sized
 SMALL_BALL_SPEED_SHARE = 0.03
 # A ball at rest whose weakest edge stands this few grey levels off the grass
@@ -659,7 +660,8 @@ def limits_of(m: Measurement, end_radius_px: float, rim_contrast: float = math.i
     kmh = 3.6 * SYSTEMATIC_SPEED_SHARE * m.terms.speed_mps
     out = [f"blur, noise, light and compression: expect up to {100 * SYSTEMATIC_SPEED_SHARE:.0f}"
            f" % (about {kmh:.0f} km/h) in speed and {SYSTEMATIC_ANGLE_DEG:g} degrees in launch "
-           "and direction beyond the give or take"]
+           "and direction beyond the give or take (twice that for a clip compressed again by a "
+           "messaging app)"]
     if end_radius_px < SMALL_BALL_PX:
         out.append(f"the ball is {2 * end_radius_px:.0f} px across in the last frame used: "
                    f"its size tells its distance poorly; film closer or zoom in (expect up to "
