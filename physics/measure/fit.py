@@ -52,6 +52,7 @@ from physics.measure.camera import (
     project_params,
     solve_camera,
 )
+from physics.measure.refine import Refiner
 from physics.measure.render import POST_THICKNESS_M
 from physics.measure.track import Detections, Track, detect, follow, pick, probe
 from physics.scenario import Scenario
@@ -61,6 +62,8 @@ KICK_NAMES = ("speed_mps", "launch_deg", "azimuth_deg", "backspin_rpm", "sidespi
 N_KICK = len(KICK_NAMES)
 N_CAMERA = 7
 SIZE_SCALE_RANGE = 0.2  # the blobs' ln scale against the ball's size (see residuals)
+SIZE_OFFSET_SD_PX = 0.3  # their offset's prior (see residuals)
+SIZE_OFFSET_RANGE_PX = 2.0
 # A blob's centroid against the ball's centre: about a pixel (blur, noise, the
 # codec); the chi-square scales it up when the clip is worse.
 TRACK_SD_PX = 1.0
@@ -74,6 +77,24 @@ SIZE_SD_FRACTION = 0.015
 SIZE_SD_FLOOR_PX = 0.2
 SIZE_GATE_SIGMAS = 4.0
 MIN_TRACK_POINTS = 8
+# The tracker's largest errors on the outside renders (benchmarks/measure_outside.py:
+# blur, noise, codec, ball size and light varied in turn; docs/measure.md: 3.2 % at
+# worst, H.264 at CRF 33 and the shaded balls below aside), said with every
+# measurement as what its standard errors do not hold.
+SYSTEMATIC_SPEED_SHARE = 0.03
+SYSTEMATIC_ANGLE_DEG = 0.3
+SMALL_BALL_PX = 3.0  # a ball's radius under this at the track's end is poorly sized
+SMALL_BALL_SPEED_SHARE = 0.03
+# A ball at rest whose weakest edge stands this few grey levels off the grass
+# (streak.rim_contrast): a strong sun from the side, its shadowed half as dark as the
+# grass (rim contrast 1-5), or a dull grey ball (25), read up to 9 % off on the outside
+# renders; the phone's sunlit white ball stands 55-60 off, a flat-lit one 140.
+LOW_RIM_CONTRAST = 30.0
+LOW_RIM_SPEED_SHARE = 0.10
+# A spin less sure than this is "not measurable": it cannot tell a driven kick's few
+# hundred rpm from none, nor a curler's from a driven kick's.
+MAX_SPIN_SE_RPM = 150.0
+MAX_RHO = 0.9  # the residuals' autocorrelation counted at most (correlation_factor)
 # The kick's search box: anything a foot can give a ball, and a little more.
 SPEED_RANGE_MPS = (5.0, 50.0)
 LAUNCH_RANGE_DEG = (-10.0, 60.0)
@@ -127,25 +148,42 @@ class Measurement:
     tap_residual_px: float
     fps: float
     notes: tuple[str, ...] = field(default_factory=tuple)
+    # What the standard errors cannot hold (the tracker's own bias on clips it was not
+    # tuned on), in words: limits_of.
+    limits: tuple[str, ...] = field(default_factory=tuple)
 
     @property
     def speed_kmh(self) -> float:
         return self.terms.speed_mps * 3.6
 
+    @property
+    def spin_measurable(self) -> bool:
+        """Whether the flight tells the spin to within MAX_SPIN_SE_RPM: spin shows only
+        through the bend and the dip it adds, and a flight that barely bends, seen
+        from behind, leaves it with the speed and the launch to explain."""
+        return self.se["spin_rpm"] <= MAX_SPIN_SE_RPM
+
+    def spin_words(self) -> str:
+        t, se = self.terms, self.se
+        if not self.spin_measurable:
+            return (f"spin not measurable from this clip (give or take {se['spin_rpm']:.0f} "
+                    f"rpm: the flight bends {abs(self.bend_left_m):.1f} m, too little to "
+                    "tell it)")
+        spin = f"spin {t.spin_rpm:.0f} rpm (give or take {se['spin_rpm']:.0f}"
+        if t.spin_rpm > 2.0 * se["spin_rpm"]:
+            return spin + f"), axis tilted {t.axis_tilt_deg:+.0f} degrees"
+        return spin + ": next to none, a knuckle ball)"
+
     def words(self) -> str:
         """The kick in a coach's words, with its uncertainty."""
         t, se = self.terms, self.se
-        spin = f"{t.spin_rpm:.0f} rpm"
-        if t.spin_rpm > 2.0 * se["spin_rpm"]:
-            spin += f" (give or take {se['spin_rpm']:.0f}), axis tilted {t.axis_tilt_deg:+.0f} deg"
-        else:
-            spin += f" (give or take {se['spin_rpm']:.0f}: next to none, a knuckle ball)"
         side = "left" if t.azimuth_deg >= 0 else "right"
         bend = "left" if self.bend_left_m >= 0 else "right"
         return (f"about {self.speed_kmh:.0f} km/h, give or take {3.6 * se['speed_mps']:.0f}; "
-                f"launched {t.launch_deg:.0f} deg up (give or take {se['launch_deg']:.1f}), "
-                f"{abs(t.azimuth_deg):.1f} deg {side} of the target line (give or take "
-                f"{se['azimuth_deg']:.1f}); spin {spin}; it bent "
+                f"launched {t.launch_deg:.0f} degrees up (give or take "
+                f"{se['launch_deg']:.1f}), {abs(t.azimuth_deg):.1f} degrees {side} of the "
+                f"target line (give or take "
+                f"{se['azimuth_deg']:.1f}); {self.spin_words()}; it bent "
                 f"{abs(self.bend_left_m):.1f} m to the {bend} by the goal line")
 
     def to_json(self) -> dict:
@@ -166,6 +204,7 @@ class Measurement:
             "camera": {"focal_px": self.camera.focal_px, "hfov_deg": self.camera.hfov_deg,
                        "position_m": [float(v) for v in self.camera.position_m],
                        "width_px": self.camera.width_px, "height_px": self.camera.height_px},
+            "spin_measurable": self.spin_measurable, "limits": list(self.limits),
             "words": self.words(), "notes": list(self.notes),
         }
 
@@ -290,6 +329,18 @@ class Observations:
     tap_sd_px: np.ndarray  # (5,)
     rest_radius_px: float
     centre_px: tuple[float, float]
+    # Each frame's centre's and radius's uncertainty (px): the streak fit's own, with a
+    # floor (streak.py); a centroid's TRACK_SD_PX and radius_sd when it was not fitted.
+    sd_px: np.ndarray | None = None
+    radius_sd_px: np.ndarray | None = None
+
+    def track_sd(self) -> np.ndarray:
+        return np.full(len(self.frames), TRACK_SD_PX) if self.sd_px is None else self.sd_px
+
+    def size_sd(self) -> np.ndarray:
+        if self.radius_sd_px is not None:
+            return self.radius_sd_px
+        return radius_sd(np.where(np.isfinite(self.radius_px), self.radius_px, 1.0))
 
     def times(self) -> np.ndarray:
         return self.frames / self.fps + (self.uv_px[:, 1] / self.height_px - 0.5) \
@@ -301,20 +352,26 @@ def residuals(x: np.ndarray, model: FlightModel, obs: Observations) -> np.ndarra
     x_kick, x_cam = x[:N_KICK], x[N_KICK:N_KICK + N_CAMERA]
     pos = model.positions(x_kick, obs.times())
     uv, depth = project_params(x_cam, obs.centre_px, pos)
-    track = ((uv - obs.uv_px) / TRACK_SD_PX).ravel()
+    track = ((uv - obs.uv_px) / obs.track_sd()[:, None]).ravel()
     seen_r = np.isfinite(obs.radius_px)
-    # The blobs' scale against the ball's true size is an unknown of its own (x[-1]):
-    # the codec's blur and the threshold shrink or swell every blob alike, and only
-    # how the size changes along the flight is the blobs' to tell.
-    r_model = math.exp(x_cam[6] + x[-1]) * model.radius_m / np.maximum(depth, 1e-3)
+    # The fitted radii's scale against the ball's true size is an unknown of its own
+    # (x[-2]), and so is an offset in pixels (x[-1], with a prior of SIZE_OFFSET_SD_PX):
+    # the codec's blur, a lit ball's dim side against a bright sky, swell or shrink
+    # every ball alike, by a share or by a part of a pixel, and only how the size
+    # changes along the flight is the fits' to tell. The offset's prior carries that
+    # doubt into the speed's standard error (issue 31: a ball 20 px across at the foot
+    # and 8 px at the goal reads 3 % fast when every radius is 0.2 px small).
+    offset = x[-1]
+    r_model = math.exp(x_cam[6] + x[-2]) * model.radius_m / np.maximum(depth, 1e-3) + offset
     sizes = np.where(seen_r, (r_model - np.where(seen_r, obs.radius_px, 0.0))
-                     / radius_sd(np.where(seen_r, obs.radius_px, 1.0)), 0.0)
+                     / obs.size_sd(), 0.0)
     tuv, tdepth = project_params(x_cam, obs.centre_px, obs.world_taps_m)
     taps = ((tuv - obs.taps_px) / obs.tap_sd_px[:, None]).ravel()
-    radius = math.exp(x_cam[6]) * model.radius_m / max(float(tdepth[4]), 1e-3)
+    radius = math.exp(x_cam[6]) * model.radius_m / max(float(tdepth[4]), 1e-3) + offset
     behind = 1e3 * np.minimum(np.concatenate([depth, tdepth]) - 0.3, 0.0)
     return np.concatenate([track, sizes, taps,
-                           [(radius - obs.rest_radius_px) / RADIUS_SD_PX], behind])
+                           [(radius - obs.rest_radius_px) / RADIUS_SD_PX,
+                            offset / SIZE_OFFSET_SD_PX], behind])
 
 
 def radius_sd(radius_px: np.ndarray) -> np.ndarray:
@@ -326,10 +383,10 @@ def radius_sd(radius_px: np.ndarray) -> np.ndarray:
 def _bounds() -> tuple[np.ndarray, np.ndarray]:
     lo = np.array([SPEED_RANGE_MPS[0], LAUNCH_RANGE_DEG[0], AZIMUTH_RANGE_DEG[0],
                    -SPIN_RANGE_RPM, -SPIN_RANGE_RPM, -np.inf] + [-np.inf] * N_CAMERA
-                  + [-SIZE_SCALE_RANGE])
+                  + [-SIZE_SCALE_RANGE, -SIZE_OFFSET_RANGE_PX])
     hi = np.array([SPEED_RANGE_MPS[1], LAUNCH_RANGE_DEG[1], AZIMUTH_RANGE_DEG[1],
                    SPIN_RANGE_RPM, SPIN_RANGE_RPM, np.inf] + [np.inf] * N_CAMERA
-                  + [SIZE_SCALE_RANGE])
+                  + [SIZE_SCALE_RANGE, SIZE_OFFSET_RANGE_PX])
     return lo, hi
 
 
@@ -400,17 +457,21 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
     tap_sd = np.array([TAP_SD_PX] * 4 + [REST_SD_PX])
     rest = np.array(det.rest_px)
 
-    def observations(frames: np.ndarray, uv: np.ndarray, radius: np.ndarray
+    def observations(frames: np.ndarray, uv: np.ndarray, radius: np.ndarray,
+                     sd: np.ndarray | None = None, r_sd: np.ndarray | None = None
                      ) -> Observations:
         return Observations(frames, uv, radius, info.fps, info.height_px, readout_s, world,
-                            taps_px, tap_sd, det.rest_radius_px, camera_fit.camera.centre_px)
+                            taps_px, tap_sd, det.rest_radius_px, camera_fit.camera.centre_px,
+                            sd, r_sd)
+
+    refiner = Refiner(det)
 
     keep = np.linalg.norm(track.uv_px - rest, axis=1) > 2.0 * det.rest_radius_px
     frames, uv, radius = track.frames[keep], track.uv_px[keep], track.radius_px[keep]
     _enough(len(frames), "followed from the spot")
     obs = observations(frames, uv, np.full(len(frames), np.nan))
     x_cam = camera_fit.camera.params()
-    x = np.concatenate([_start(model, obs, x_cam), x_cam, [0.0]])
+    x = np.concatenate([_start(model, obs, x_cam), x_cam, [0.0, 0.0]])
     # Robust first (a bad blob or two in the followed track), on the flight proper.
     for _ in range(2):
         used = _used(model, x, frames, uv, info.fps, rest, det.rest_radius_px)
@@ -420,7 +481,7 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
         x = _solve(model, obs, x, "soft_l1", max_nfev=60).x
     # The model as the gate: every frame's candidate nearest the fitted flight.
     for _ in range(2):
-        frames, uv, radius = _regate(model, x, det, obs, info)
+        frames, uv, radius, sd, r_sd = _regate(model, x, det, obs, info, refiner)
         used = _used(model, x, frames, uv, info.fps, rest, det.rest_radius_px)
         # Not over the goal's frame (part of the ball hidden in its white).
         camera = camera_fit.camera.with_params(x[N_KICK:N_KICK + N_CAMERA])
@@ -428,9 +489,10 @@ def fit_kick(det: Detections, track: Track, camera_fit: CameraFit, taps: Taps,
                                        model.radius_m)
         used &= frame_clearance_px(camera, scenario, uv) > ball_r + FRAME_MARGIN_PX
         _enough(int(used.sum()), "near the fitted flight")
-        frames, uv, radius = frames[used], uv[used], radius[used]
-        obs = observations(frames, uv, radius)
-        obs = observations(frames, uv, _size_gate(model, x, obs))
+        frames, uv, radius, sd, r_sd = (frames[used], uv[used], radius[used], sd[used],
+                                        r_sd[used])
+        obs = observations(frames, uv, radius, sd, r_sd)
+        obs = observations(frames, uv, _size_gate(model, x, obs), sd, r_sd)
         check_cancel()
         result = _solve(model, obs, x, "linear")
         x = result.x
@@ -473,17 +535,22 @@ def _enough(n: int, where: str) -> None:
                            "the whole flight in view)")
 
 
-def _regate(model: FlightModel, x: np.ndarray, det: Detections, obs: Observations, info
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each frame's candidate nearest the flight's reprojection, within the gate."""
+def _regate(model: FlightModel, x: np.ndarray, det: Detections, obs: Observations, info,
+            refiner: Refiner) -> tuple[np.ndarray, ...]:
+    """Each frame's candidate nearest the flight's reprojection, within the gate, its
+    centre and radius refined by the streak fit (refine.py) where it fits: (frames,
+    pixels, radii, their sd, the radii's sd); a frame not refined keeps its blob's
+    centroid (TRACK_SD_PX) and no radius."""
     x_kick, x_cam = x[:N_KICK], x[N_KICK:N_KICK + N_CAMERA]
-    res = residuals(x, model, obs)[: 2 * len(obs.frames)].reshape(-1, 2) * TRACK_SD_PX
+    res = residuals(x, model, obs)[: 2 * len(obs.frames)].reshape(-1, 2) \
+        * obs.track_sd()[:, None]
     spread = 1.4826 * float(np.median(np.linalg.norm(res, axis=1))) if len(res) else 1.0
     gate = max(GATE_MIN_PX, GATE_SIGMAS * spread)
     t_line, _, _ = model.end(x_kick)
     last = min(len(det.candidates) - 1, int(math.ceil(t_line * info.fps)) + 1)
     first = max(1, int(math.floor(x_kick[5] * info.fps)))
-    frames, uvs, radii = [], [], []
+    focal = math.exp(x_cam[6])
+    rows = []
     for k in range(first, last + 1):
         cands = det.candidates[k]
         if not cands:
@@ -493,16 +560,25 @@ def _regate(model: FlightModel, x: np.ndarray, det: Detections, obs: Observation
         t0 = np.array([k / info.fps])
         pred, depth = project_params(x_cam, obs.centre_px, model.positions(x_kick, t0))
         t = t0 + (pred[0, 1] / info.height_px - 0.5) * obs.readout_s
-        pred, depth = project_params(x_cam, obs.centre_px, model.positions(x_kick, t))
+        # The flight's image half a frame either side: the blur of a 180-degree shutter,
+        # where the streak fit starts.
+        around = np.concatenate([t, t - 0.25 / info.fps, t + 0.25 / info.fps])
+        pred, depth = project_params(x_cam, obs.centre_px, model.positions(x_kick, around))
         if depth[0] <= 0:
             continue
         picked = pick(cands, pred[0], gate)
-        if picked is not None:
-            frames.append(k)
-            uvs.append(picked[0])
-            radii.append(picked[1])
-    return (np.array(frames, dtype=np.int64), np.array(uvs).reshape(-1, 2),
-            np.array(radii, dtype=np.float64))
+        if picked is None:
+            continue
+        uv, radius, sd, r_sd = picked[0], math.nan, TRACK_SD_PX, math.nan
+        if math.isfinite(picked[1]):  # one whole blob: fit it
+            i = int(np.argmin([math.hypot(c.u_px - uv[0], c.v_px - uv[1]) for c in cands]))
+            got = refiner.at(k, i, focal * model.radius_m / float(depth[0]), pred[2] - pred[1])
+            if got is not None and float(np.linalg.norm(got.uv_px - pred[0])) <= gate:
+                uv, radius, sd, r_sd = got.uv_px, got.radius_px, got.sd_px, got.radius_sd_px
+        rows.append((k, uv[0], uv[1], radius, sd, r_sd))
+    out = np.array(rows, dtype=np.float64).reshape(-1, 6)
+    return (out[:, 0].astype(np.int64), out[:, 1:3].copy(), out[:, 3].copy(),
+            out[:, 4].copy(), out[:, 5].copy())
 
 
 def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
@@ -519,7 +595,8 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
     scaled = jac / norms
     try:
         cov = np.linalg.pinv(scaled.T @ scaled, rcond=1e-15, hermitian=True) \
-            / np.outer(norms, norms) * max(1.0, chi2)
+            / np.outer(norms, norms) * max(1.0, chi2) * correlation_factor(
+                result.fun[:n_track].reshape(-1, 2))
     except np.linalg.LinAlgError:
         raise MeasureError("the fit's uncertainty cannot be computed (the track does not "
                            "determine the kick)") from None
@@ -549,11 +626,15 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
           "azimuth_deg": float(sd_k[2]), "spin_rpm": float(sd_d[0]),
           "tilt_deg": float(min(sd_d[1], 180.0)), "bend_left_m": float(sd_d[2]),
           "strike_s": float(sd_k[5])}
-    track_res = result.fun[:n_track].reshape(-1, 2) * TRACK_SD_PX
+    track_res = result.fun[:n_track].reshape(-1, 2) * obs.track_sd()[:, None]
     rms = float(np.sqrt(np.mean(np.sum(track_res**2, axis=1))))
     camera = camera_fit.camera.with_params(x[N_KICK:N_KICK + N_CAMERA])
     notes = []
-    if terms.spin_rpm <= 2.0 * se["spin_rpm"]:
+    if se["spin_rpm"] > MAX_SPIN_SE_RPM:
+        notes.append(f"the spin is not measurable from this clip: its standard error is "
+                     f"{se['spin_rpm']:.0f} rpm (a flight that barely bends, seen from "
+                     "behind, does not tell it)")
+    elif terms.spin_rpm <= 2.0 * se["spin_rpm"]:
         notes.append("the spin is within two standard errors of none: its axis is not measured")
     n_taps = n_track + len(obs.frames)
     tap_res = result.fun[n_taps:n_taps + 10].reshape(-1, 2) * obs.tap_sd_px[:, None]
@@ -563,8 +644,51 @@ def _measurement(model: FlightModel, obs: Observations, result, det: Detections,
         strike_s=float(x_kick[5]), track_t_s=obs.frames / obs.fps, track_px=obs.uv_px.copy(),
         frames_used=len(obs.frames), frames_total=det.info.frames, residual_px=rms,
         camera=camera, tap_residual_px=tap_rms, fps=det.info.fps, notes=tuple(notes))
+    end_r = float(camera.ball_radius_px(model.positions(x_kick, obs.frames[-1:] / obs.fps),
+                                        model.radius_m)[0])
+    m = dataclasses.replace(m, limits=limits_of(m, end_r, det.rest_rim_contrast))
     judge(m)
     return m
+
+
+def limits_of(m: Measurement, end_radius_px: float, rim_contrast: float = math.inf
+              ) -> tuple[str, ...]:
+    """What bounds the measurement beyond its standard errors, in a coach's words: the
+    tracker's largest bias on clips made outside the project (SYSTEMATIC_*, the table
+    of docs/measure.md), a ball too small at the end of its track to be sized, and a
+    ball whose shaded side is about as dark as the grass (its outline half unseen)."""
+    kmh = 3.6 * SYSTEMATIC_SPEED_SHARE * m.terms.speed_mps
+    out = [f"blur, noise, light and compression: expect up to {100 * SYSTEMATIC_SPEED_SHARE:.0f}"
+           f" % (about {kmh:.0f} km/h) in speed and {SYSTEMATIC_ANGLE_DEG:g} degrees in launch "
+           "and direction beyond the give or take (twice that for a clip compressed again by a "
+           "messaging app)"]
+    if end_radius_px < SMALL_BALL_PX:
+        out.append(f"the ball is {2 * end_radius_px:.0f} px across in the last frame used: "
+                   f"its size tells its distance poorly; film closer or zoom in (expect up to "
+                   f"{100 * SMALL_BALL_SPEED_SHARE:.0f} % in speed)")
+    if rim_contrast < LOW_RIM_CONTRAST:
+        out.append(f"the ball's shaded side is only {rim_contrast:.0f} grey levels off the "
+                   f"grass, so part of its outline is not seen: expect up to "
+                   f"{100 * LOW_RIM_SPEED_SHARE:.0f} % in speed (film with the sun behind "
+                   "the camera)")
+    return tuple(out)
+
+
+def correlation_factor(track_residuals: np.ndarray) -> float:
+    """How much more the kick is in doubt than independent frames would say: the
+    track's residuals, frame after frame, are not independent where the ball's
+    centre is off by something smooth along the flight (a rolling shutter not told,
+    the light, the codec), and then n frames tell as much as n (1 - rho) / (1 + rho)
+    (rho: their lag-one autocorrelation, the larger of u's and v's)."""
+    if len(track_residuals) < 4:
+        return 1.0
+    rhos = []
+    for col in track_residuals.T:
+        c = col - col.mean()
+        den = float(c @ c)
+        rhos.append(float(c[1:] @ c[:-1]) / den if den > 0 else 0.0)
+    rho = min(max(max(rhos), 0.0), MAX_RHO)
+    return (1.0 + rho) / (1.0 - rho)
 
 
 def check_repeats(det: Detections, name: str) -> None:
