@@ -6,11 +6,13 @@ most likely to score for a player against a keeper, and its P(goal).
   (16.5 m by 40.32 m, Law 1) and off the pitch (68 m wide). Each spot gets the
   league wall (physics/realism/league.py: as the freeze frames show walls stand)
   and the keeper's usual set-up.
-- The work: blocks of spots along a row of constant x, each block one task. A
-  block's first spot is solved cold (the needle kick, then the forgiving search);
-  each next spot starts from its neighbour's kick (a warm start, fewer
-  generations). A spot's result depends only on its block, the settings and the
-  seed, so any worker in any order gives the same atlas.
+- The work: near-equal blocks of spots along a row of constant x, each block one
+  task. A block's first spot is solved cold (`solve_cold`: the search from the
+  needle kick and from other kinds of kick, raced); each next spot starts from
+  its neighbour's kick or its mirror image's, raced (a warm start: one short run),
+  and is searched cold too if it scores far less than its neighbour. A spot's
+  result depends only on its block, the settings and the seed, so any worker in
+  any order gives the same atlas (docs/scale.md).
 - The store: a directory with `settings.json` and `spots.jsonl`, one line a
   finished spot, flushed as it lands; a run started again skips the spots
   already there, and a line torn by a kill is dropped and its spot recomputed.
