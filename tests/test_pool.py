@@ -143,3 +143,13 @@ def test_the_forgiving_search_scores_at_least_its_start_and_reports_its_work(set
     assert reasons["restarts"] == 3
     assert 0 < reasons["pool_flights"] <= 3 * 4000
     assert reasons["race_flights"] > 0
+
+
+def test_a_time_budget_is_the_forgiving_stage_s_not_each_run_s(setting):
+    """20 ms for the stage: the first run spends it, and no further run starts."""
+    from physics.solvers import solve
+
+    player, s = setting
+    r = solve(s, "default", seed=3, objective="forgiving", player=player, time_budget_s=0.02)
+    assert r.stop_reasons["restarts"] == 1
+    assert "time_budget_s" in r.stop_reasons

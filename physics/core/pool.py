@@ -25,16 +25,19 @@ JIT = dict(cache=True, nogil=True, fastmath=True, error_model="numpy")
 
 
 @nb.njit(**JIT)
+def _nearer_deg(d):
+    """An angle's difference the nearer way round, in [-180, 180) degrees."""
+    return d - 360.0 * math.floor((d + 180.0) / 360.0)
+
+
+@nb.njit(**JIT)
 def _log_normal(z, i, centre, sd, log_norm):
     """log N(z[i]; centre, diag(sd^2)) without the 2 pi term (it cancels)."""
     acc = 0.0
     for j in range(z.shape[1]):
         d = z[i, j] - centre[j]
-        if j == TILT:  # an angle: the nearer way round
-            while d >= 180.0:
-                d -= 360.0
-            while d < -180.0:
-                d += 360.0
+        if j == TILT:  # an angle
+            d = _nearer_deg(d)
         d /= sd[j]
         acc += d * d
     return log_norm - 0.5 * acc
@@ -52,13 +55,16 @@ def mixture_log_density(z, centres, sds, counts):
         total += counts[b]
     out = np.empty(n)
     logs = np.empty(nb_)
+    # Each batch's share and normalisation, once (not once a point).
+    base = np.empty(nb_)
+    for b in range(nb_):
+        base[b] = math.log(counts[b] / total)
+        for j in range(z.shape[1]):
+            base[b] -= math.log(sds[b, j])
     for i in range(n):
         top = -1e300
         for b in range(nb_):
-            log_norm = 0.0
-            for j in range(z.shape[1]):
-                log_norm -= math.log(sds[b, j])
-            v = math.log(counts[b] / total) + _log_normal(z, i, centres[b], sds[b], log_norm)
+            v = _log_normal(z, i, centres[b], sds[b], base[b])
             logs[b] = v
             if v > top:
                 top = v
@@ -74,9 +80,9 @@ def reweighted_scores(z, log_q, scores, candidates, sds):
     """(chance, ESS) of each candidate from the pool: z (n, 5) points, log_q (n,)
     their mixture density, scores (n,) what each flown copy scored (0-1).
 
-    The five terms are written out (no inner loop, no branch but the tilt's
-    wrap), so that the loop over the pool is one straight pass a compiler can
-    keep in registers: it runs about a hundred times a solve."""
+    The five terms are written out (no inner loop, no branch), so that the loop
+    over the pool is one straight pass a compiler can keep in registers: it runs
+    about a hundred times a solve."""
     k = candidates.shape[0]
     n = z.shape[0]
     chance = np.zeros(k)
@@ -94,9 +100,7 @@ def reweighted_scores(z, log_q, scores, candidates, sds):
             d1 = (z[i, 1] - x1) * i1
             d2 = (z[i, 2] - x2) * i2
             d3 = (z[i, 3] - x3) * i3
-            t = z[i, TILT] - x4
-            t -= 360.0 * math.floor((t + 180.0) / 360.0)  # the nearer way round
-            d4 = t * i4
+            d4 = _nearer_deg(z[i, TILT] - x4) * i4
             v = log_norm - 0.5 * (d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3 + d4 * d4) - log_q[i]
             lw[i] = v
             top = max(top, v)

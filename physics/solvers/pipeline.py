@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import threading
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -83,7 +84,12 @@ def search_forgiving(scenario: Scenario, player: PlayerProfile, start: Kick, see
     objective = PooledObjective(scenario, player, seed, batch=samples)
     lo, hi = progress_span
     runs: list[Result] = []
+    t0 = time.perf_counter()
     for r in range(restarts):
+        # A time budget is the stage's, not each run's.
+        left = None if seconds is None else seconds - (time.perf_counter() - t0)
+        if left is not None and left <= 0.0:
+            break
         rng = np.random.default_rng(seed if r == 0 else [seed, r])
         span = (lo + (hi - lo) * r / restarts, lo + (hi - lo) * (r + 1) / restarts)
         # A run after the first starts again from the best kick so far with a fresh
@@ -94,17 +100,22 @@ def search_forgiving(scenario: Scenario, player: PlayerProfile, start: Kick, see
         search = ForgivingSearch(scenario, begin, rng, sigma0=sigma0,
                                  patience=patience)
         runs.append(run(search, objective,
-                        scenario, Budget(generations=generations, seconds=seconds),
+                        scenario, Budget(generations=generations, seconds=left),
                         callback=callback, want_trajectory=want_trajectory, cancel=cancel,
                         stage="forgiving", progress_span=span))
         if runs[-1].stop_reasons.get("cancelled"):
             break
-    standing = race(scenario, player, [r.kick for r in runs], seed)
-    best = runs[standing.winner]
+    cancelled = bool(runs[-1].stop_reasons.get("cancelled"))
+    # A cancelled solve flies no race: the best of the runs so far by their cost.
+    if cancelled:
+        winner, race_flights = min(range(len(runs)), key=lambda i: runs[i].cost), 0
+    else:
+        standing = race(scenario, player, [r.kick for r in runs], seed)
+        winner, race_flights = standing.winner, standing.flights
+    best = runs[winner]
     reasons = {**best.stop_reasons, "restarts": len(runs), "pool_flights": objective.flights,
-               "weighings": objective.weighings,
-               "race_flights": standing.flights}
-    if any(r.stop_reasons.get("cancelled") for r in runs):
+               "weighings": objective.weighings, "race_flights": race_flights}
+    if cancelled:
         reasons["cancelled"] = True
     return dataclasses.replace(
         best, evaluations=sum(r.evaluations for r in runs),

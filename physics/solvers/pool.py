@@ -35,6 +35,8 @@ flights.
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from physics import keeper
@@ -79,15 +81,16 @@ class PooledObjective:
         self.target = np.array(scenario.target_m[1:])
         self.batch = int(BATCH if batch is None else batch)
         self.max_flights = int(MAX_FLIGHTS if max_flights is None else max_flights)
+        # The pool: the last WINDOW batches, each (copies' terms, their scores,
+        # centre, spread); the search has moved on from older ones, whose copies
+        # would weigh next to nothing and cost as much to weigh.
+        self.window: deque[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = \
+            deque(maxlen=WINDOW)
         self.points = np.zeros((0, 5))
         self.scores = np.zeros(0)
-        self.centres: list[np.ndarray] = []
-        self.sds: list[np.ndarray] = []
         self.log_q = np.zeros(0)
         self.flights = 0  # copies flown into the pool
-        self.batches = 0
         self.weighings = 0  # candidate x pool-copy weights computed (the other cost)
-        self.nominal_flights = 0  # candidates flown as they are (the preference term)
 
     def allow(self, flights: int) -> None:
         """Let the pool grow by `flights` more copies from here (a new run's share)."""
@@ -104,19 +107,13 @@ class PooledObjective:
         flown = fly_on(self.scenario, self.params, genes)
         soft, _ = copy_scores(self.scenario, self.keeper, genes, flown)
         self.flights += self.batch
-        # The pool is the last WINDOW batches: the search has moved on from older
-        # ones, whose copies would weigh next to nothing and cost as much to weigh.
-        keep = (WINDOW - 1) * self.batch
-        self.points = np.vstack([self.points[len(self.points) - keep:] if keep else
-                                 self.points[:0], z])
-        self.scores = np.concatenate([self.scores[len(self.scores) - keep:] if keep else
-                                      self.scores[:0], soft])
-        self.centres = [*self.centres[-(WINDOW - 1):], centre] if WINDOW > 1 else [centre]
-        self.sds = [*self.sds[-(WINDOW - 1):], sd] if WINDOW > 1 else [sd]
-        counts = np.full(len(self.centres), float(self.batch))
-        self.log_q = kernel.mixture_log_density(self.points, np.array(self.centres),
-                                                np.array(self.sds), counts)
-        self.batches += 1
+        self.window.append((z, soft, centre, sd))
+        self.points = np.vstack([w[0] for w in self.window])
+        self.scores = np.concatenate([w[1] for w in self.window])
+        self.log_q = kernel.mixture_log_density(
+            self.points, np.array([w[2] for w in self.window]),
+            np.array([w[3] for w in self.window]),
+            np.array([float(len(w[0])) for w in self.window]))
 
     def estimate(self, terms5: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(chance, ESS) of each kick (k, 5 launch terms) from the pool."""
@@ -127,7 +124,7 @@ class PooledObjective:
 
     def __call__(self, genes: np.ndarray) -> BatchResult:
         terms5 = np.ascontiguousarray(np.atleast_2d(terms_of(genes, self.scenario))[:, :5])
-        if not self.batches:
+        if not self.window:
             self.add_batch(terms5[0])
         chance, ess = self.estimate(terms5)
         for _ in range(REFRESHES):
@@ -139,7 +136,6 @@ class PooledObjective:
             chance, ess = self.estimate(terms5)
         score = chance * np.minimum(1.0, ess / MIN_ESS)
         flown = fly_on(self.scenario, self.params, genes)
-        self.nominal_flights += len(genes)
         _, outcomes = copy_scores(self.scenario, self.keeper, genes, flown)
         cost = -score + miss_cost(self.scenario, self.target, outcomes, flown.ends_m)
         return BatchResult(costs=cost, outcomes=outcomes, ends_m=flown.ends_m,
