@@ -56,7 +56,7 @@ PREFERENCE_WEIGHT = 0.05
 LAUNCH_RANGE_DEG = (-2.0, 35.0)
 AZIMUTH_RANGE_DEG = (-25.0, 25.0)
 TILT_RANGE_DEG = (-180.0, 180.0)
-GENERATIONS = 25  # a run's, in the pipeline's search (three runs)
+GENERATIONS = 40  # a run's, in the pipeline's search (three runs)
 STALL_COST = 1e-3  # a tenth of a point of P(goal): less is no progress
 TILT = 4  # the column of the spin-axis tilt among the searched terms
 
